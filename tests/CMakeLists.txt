@@ -1,0 +1,37 @@
+# ctest suite. Unit tests: one executable per tests/unit/test_*.cpp, each run on 1, 2 and 3 ranks
+# (labels unit, mpi). Regression and format tests are registered in their own folders.
+set(GADFLY_MPIEXEC ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG})
+# Open MPI refuses to run as root and to oversubscribe 2 cores with 3 ranks without these flags.
+set(GADFLY_MPIEXEC_FLAGS --oversubscribe --allow-run-as-root)
+set(GADFLY_MPI_ENV "OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+
+add_library(gadfly_gtest_main STATIC unit/mpi_gtest_main.cpp)
+target_link_libraries(gadfly_gtest_main PUBLIC gadfly_lib GTest::gtest)
+
+file(GLOB GADFLY_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
+foreach(src ${GADFLY_UNIT_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE gadfly_gtest_main)
+  target_compile_definitions(${name} PRIVATE GADFLY_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  foreach(np 1 2 3)
+    add_test(NAME unit.${name}.np${np}
+             COMMAND ${GADFLY_MPIEXEC} ${np} ${GADFLY_MPIEXEC_FLAGS} $<TARGET_FILE:${name}>)
+    set_tests_properties(unit.${name}.np${np} PROPERTIES LABELS "unit;mpi" PROCESSORS ${np}
+                         ENVIRONMENT "${GADFLY_MPI_ENV}")
+  endforeach()
+endforeach()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regression/CMakeLists.txt)
+  add_subdirectory(regression)
+endif()
+
+# Python package tests (scripts/ and ics/) under ctest.
+if(Python3_EXECUTABLE)
+  add_test(NAME python.pytest
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_SOURCE_DIR}/scripts/tests
+                   ${CMAKE_SOURCE_DIR}/ics/tests
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(python.pytest PROPERTIES LABELS "python"
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/scripts:${CMAKE_SOURCE_DIR}/ics")
+endif()
