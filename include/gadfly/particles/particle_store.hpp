@@ -1,0 +1,61 @@
+/// @file particle_store.hpp  Particle data as structure of arrays (DESIGN.md section 5).
+///
+/// One contiguous column per field. Columns in the "all" set have one entry per local particle;
+/// gas columns have one entry per local gas particle. Gas particles are always stored first, so
+/// gas particle i has index i in both sets (GADGET's P[] / SphP[] convention).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "gadfly/core/types.hpp"
+
+namespace gadfly::particles {
+
+/// Local particles of one rank.
+class ParticleStore {
+ public:
+  // --- every particle --------------------------------------------------------------------
+  std::vector<Vec3> pos;              ///< position (double precision, inside the box if periodic)
+  std::vector<Vec3> vel;              ///< velocity (GADGET convention in comoving runs)
+  std::vector<double> mass;           ///< particle mass
+  std::vector<ParticleId> id;         ///< unique 64-bit ID
+  std::vector<std::int8_t> type;      ///< GADGET type 0..5; gas (0) stored first
+  std::vector<std::uint64_t> key;     ///< Peano-Hilbert key (domain decomposition)
+  std::vector<float> cost;            ///< measured work of the last force/density evaluation
+  // --- gas only --------------------------------------------------------------------------
+  std::vector<double> u;              ///< specific internal energy
+  std::vector<double> hsml;           ///< kernel support radius H (GADGET "SmoothingLength")
+  std::vector<double> rho;            ///< density
+  std::vector<double> omega;          ///< grad-h factor f_i (numerics.md 2.1)
+  std::vector<double> div_v;          ///< velocity divergence (numerics.md 2.5)
+  std::vector<Vec3> curl_v;           ///< velocity curl
+  std::vector<double> num_ngb;        ///< effective neighbour number N_i (numerics.md 1.2)
+
+  /// Number of local particles of every type.
+  std::size_t size() const { return pos.size(); }
+  /// Number of local gas particles (indices 0 .. n_gas()-1).
+  std::size_t n_gas() const { return u.size(); }
+  /// Resize all columns: n particles of which the first n_gas are gas.
+  void resize(std::size_t n, std::size_t n_gas);
+  /// Local count of particles of each type.
+  std::array<std::uint64_t, kNumTypes> count_by_type() const;
+
+  /// Call f(column) for every all-particle column (each a std::vector<T>&).
+  template <class F>
+  void for_each_column(F&& f) {
+    f(pos); f(vel); f(mass); f(id); f(type); f(key); f(cost);
+  }
+  /// Call f(column) for every gas-only column.
+  template <class F>
+  void for_each_gas_column(F&& f) {
+    f(u); f(hsml); f(rho); f(omega); f(div_v); f(curl_v); f(num_ngb);
+  }
+
+  /// Reorder: new particle k is old particle order[k]. The order must keep gas first, i.e.
+  /// order[k] < n_gas() exactly for k < n_gas().
+  void permute(const std::vector<std::size_t>& order);
+};
+
+}  // namespace gadfly::particles

@@ -1,0 +1,35 @@
+#include "gadfly/particles/particle_store.hpp"
+
+#include <stdexcept>
+
+namespace gadfly::particles {
+
+void ParticleStore::resize(std::size_t n, std::size_t n_gas) {
+  if (n_gas > n) throw std::logic_error("ParticleStore::resize: more gas than particles");
+  for_each_column([n](auto& c) { c.resize(n); });
+  for_each_gas_column([n_gas](auto& c) { c.resize(n_gas); });
+}
+
+std::array<std::uint64_t, kNumTypes> ParticleStore::count_by_type() const {
+  std::array<std::uint64_t, kNumTypes> n{};
+  for (auto t : type) ++n[static_cast<std::size_t>(t)];
+  return n;
+}
+
+void ParticleStore::permute(const std::vector<std::size_t>& order) {
+  const std::size_t ng = n_gas();
+  if (order.size() != size()) throw std::logic_error("ParticleStore::permute: wrong order size");
+  for (std::size_t k = 0; k < order.size(); ++k)
+    if ((k < ng) != (order[k] < ng))
+      throw std::logic_error("ParticleStore::permute: order does not keep gas first");
+  auto apply = [&order](auto& column, std::size_t n) {
+    using Column = std::decay_t<decltype(column)>;
+    Column out(n);
+    for (std::size_t k = 0; k < n; ++k) out[k] = column[order[k]];
+    column.swap(out);
+  };
+  for_each_column([&](auto& c) { apply(c, order.size()); });
+  for_each_gas_column([&](auto& c) { apply(c, ng); });
+}
+
+}  // namespace gadfly::particles
