@@ -1,0 +1,55 @@
+/// @file timeline.hpp  Integer timeline and power-of-two time bins (numerics.md 5.2).
+///
+/// The run from TimeBegin to TimeMax is mapped onto [0, 2^60] ticks; bin b >= 1 is a step of
+/// 2^b ticks, bin 0 the zero step of the initial force evaluation. Non-cosmological runs only
+/// for now (tau = t); comoving runs will map tau = ln a.
+#pragma once
+
+#include <cstdint>
+
+#include "gadfly/core/types.hpp"
+
+namespace gadfly::time {
+
+inline constexpr int kTimelineBits = 60;                       ///< numerics.md 5.2
+inline constexpr IntTime kTimelineEnd = IntTime(1) << kTimelineBits;
+inline constexpr int kMaxBin = kTimelineBits;                  ///< a step spanning the run
+
+/// Maps physical time to integer ticks and back.
+class Timeline {
+ public:
+  /// A timeline over [t_begin, t_end]; t_end == t_begin gives a timeline of zero length.
+  Timeline(double t_begin, double t_end);
+  /// Physical time of tick ti.
+  double time_of(IntTime ti) const { return t_begin_ + static_cast<double>(ti) * dt_base_; }
+  /// Tick nearest to time t, clamped to [0, kTimelineEnd].
+  IntTime tick_of(double t) const;
+  /// Physical length of a step of bin b (zero for b = 0).
+  double step_of_bin(int bin) const { return bin == 0 ? 0.0 : dt_base_ * double(IntTime(1) << bin); }
+  /// Largest bin whose step does not exceed dt (at least 1; kMaxBin if dt covers the run).
+  int bin_for_step(double dt) const;
+  /// Largest bin <= wanted such that ti is a multiple of its step (bins may only grow at
+  /// their own sync points, numerics.md 5.2).
+  static int aligned_bin(IntTime ti, int wanted);
+  /// Physical length of one tick.
+  double tick_length() const { return dt_base_; }
+  /// True if the run has zero length (TimeMax == TimeBegin).
+  bool empty() const { return dt_base_ == 0.0; }
+
+ private:
+  double t_begin_;
+  double dt_base_;
+};
+
+/// True if a particle in bin b is active (at a sync point of its own) at tick ti.
+inline bool is_active(IntTime ti, int bin) {
+  return bin == 0 || (ti & ((IntTime(1) << bin) - 1)) == 0;
+}
+
+/// Next sync tick after ti for a particle in bin b (ti is assumed to be one of its sync points).
+inline IntTime next_sync(IntTime ti, int bin) {
+  const IntTime step = IntTime(1) << bin;
+  return (ti / step + 1) * step;
+}
+
+}  // namespace gadfly::time
