@@ -1,0 +1,44 @@
+/// @file log_files.hpp  The GADGET-4-style text logs in OutputDir: info.txt, cpu.txt,
+/// domain.txt (energy.txt and timebins.txt arrive with the hydro schemes). Rank 0 writes;
+/// every file starts with a comment line naming its columns.
+#pragma once
+
+#include <fstream>
+#include <string>
+
+#include "gadfly/log/timers.hpp"
+
+namespace gadfly::log {
+
+/// Statistics of one sync point for info.txt and the progress line.
+struct StepInfo {
+  long long step = 0;        ///< sync-point number
+  double time = 0;           ///< time after the step
+  double dt = 0;             ///< system step
+  long long active = 0;      ///< active particles (all types)
+  long long active_gas = 0;  ///< active gas particles
+  int lowest_bin = 0, highest_bin = 0, occupied_bins = 0;
+  double step_wall = 0, total_wall = 0, remaining_wall = 0;  ///< seconds
+};
+
+/// Opens (truncates) the log files in output_dir on rank 0; a no-op on other ranks.
+class LogFiles {
+ public:
+  /// Open the files; is_root selects whether this rank writes.
+  LogFiles(const std::string& output_dir, bool is_root, const Timers& timers);
+  /// Append a line to info.txt.
+  void info(const StepInfo& s);
+  /// Append the timers of this step to cpu.txt.
+  void cpu(const StepInfo& s, const Timers& timers, int ranks);
+  /// Append a line to domain.txt.
+  void domain(long long step, double time, double max_over_mean_count, double max_over_mean_cost);
+
+ private:
+  bool root_;
+  std::ofstream info_, cpu_, domain_;
+};
+
+/// The progress line printed once per step on stdout.
+std::string progress_line(const StepInfo& s);
+
+}  // namespace gadfly::log

@@ -1,0 +1,51 @@
+/// @file timers.hpp  Wall-clock timers per phase, for cpu.txt (GADGET-4 style).
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+namespace gadfly::log {
+
+/// Accumulates wall-clock seconds per named phase, per step and since the start.
+class Timers {
+ public:
+  /// Names of the phases, in the order cpu.txt lists them.
+  explicit Timers(std::vector<std::string> phases);
+  /// Start timing phase p (stops the running one, if any).
+  void start(std::size_t p);
+  /// Stop the running phase.
+  void stop();
+  /// Seconds of phase p in the current step.
+  double step_seconds(std::size_t p) const { return step_[p]; }
+  /// Seconds of phase p since the start.
+  double total_seconds(std::size_t p) const { return total_[p]; }
+  /// Forget the per-step values (call after logging a step).
+  void new_step();
+  /// Phase names.
+  const std::vector<std::string>& phases() const { return names_; }
+
+ private:
+  std::vector<std::string> names_;
+  std::vector<double> step_, total_;
+  int running_ = -1;
+  std::chrono::steady_clock::time_point since_;
+};
+
+/// Scoped timing of one phase.
+class ScopedTimer {
+ public:
+  /// Start phase p; stop it when the scope ends.
+  ScopedTimer(Timers& t, std::size_t p) : t_(t) { t_.start(p); }
+  ~ScopedTimer() { t_.stop(); }
+  ScopedTimer(const ScopedTimer&) = delete;
+  ScopedTimer& operator=(const ScopedTimer&) = delete;
+
+ private:
+  Timers& t_;
+};
+
+/// Seconds since an arbitrary fixed point (monotonic).
+double wall_seconds();
+
+}  // namespace gadfly::log

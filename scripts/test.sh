@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds the test configurations and runs the default ctest suite
+# (everything but the tests labelled "slow"; run those with: ctest --test-dir build/release -L slow).
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+PY="$(bash scripts/setup.sh | tail -n 1)"
+JOBS="${GADFLY_JOBS:-$(nproc)}"
+for preset in ${GADFLY_TEST_PRESETS:-release}; do
+  cmake --preset "$preset" -DPython3_EXECUTABLE="$PY" >/dev/null
+  cmake --build --preset "$preset" -j "$JOBS"
+done
+ctest --test-dir build/release -LE slow --output-on-failure -j "$JOBS" --timeout 1200

@@ -1,0 +1,27 @@
+#include "gadfly/core/config_info.hpp"
+
+#include "gadfly/build_config.hpp"
+
+namespace gadfly {
+
+std::vector<std::pair<std::string, std::string>> build_configuration() {
+  using namespace config;
+  return {
+      {"GADFLY_VERSION", std::string(kVersion)},
+      {"GADFLY_GIT_HASH", std::string(kGitHash)},
+      {"GADFLY_CONFIG_NAME", kConfigName.empty() ? "custom" : std::string(kConfigName)},
+      {"GADFLY_DIM", std::to_string(kDim)},
+      {"GADFLY_DOUBLE", kDoublePrecision ? "ON" : "OFF"},
+      {"GADFLY_KERNEL", std::string(kKernelName)},
+      {"GADFLY_HYDRO", "NONE"},
+      {"GADFLY_BUILD_TYPE", std::string(kBuildType)},
+  };
+}
+
+std::string format_build_configuration() {
+  std::string out;
+  for (const auto& [name, value] : build_configuration()) out += name + "=" + value + "\n";
+  return out;
+}
+
+}  // namespace gadfly

@@ -1,0 +1,32 @@
+#include "gadfly/log/timers.hpp"
+
+namespace gadfly::log {
+
+Timers::Timers(std::vector<std::string> phases)
+    : names_(std::move(phases)), step_(names_.size(), 0.0), total_(names_.size(), 0.0) {}
+
+void Timers::start(std::size_t p) {
+  stop();
+  running_ = static_cast<int>(p);
+  since_ = std::chrono::steady_clock::now();
+}
+
+void Timers::stop() {
+  if (running_ < 0) return;
+  const double dt =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - since_).count();
+  step_[running_] += dt;
+  total_[running_] += dt;
+  running_ = -1;
+}
+
+void Timers::new_step() {
+  for (double& s : step_) s = 0.0;
+}
+
+double wall_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace gadfly::log
