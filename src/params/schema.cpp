@@ -1,0 +1,508 @@
+// The parameter schema: every key gadfly reads, in one table, plus the cross-key checks.
+//
+// Names follow GADGET-4 where a key exists there (formats.md section 2.2); new keys get
+// descriptive CamelCase names. Defaults follow DESIGN.md, numerics.md and formats.md. Whether a
+// key may change on restart follows GADGET-4's PARAM_CHANGEABLE list. docs/parameters.md is
+// generated from this table (test_params_doc fails if it drifts).
+#include <algorithm>
+#include <string>
+#include <unordered_map>
+
+#include "internal.hpp"
+
+namespace gadfly::params {
+namespace {
+
+// Fluent builder so that each row of the table reads as one sentence.
+class K {
+ public:
+  K(std::string_view name, ValueType type, Section section) {
+    s_.name = name;
+    s_.type = type;
+    s_.section = section;
+  }
+  operator KeySpec() const { return s_; }  // NOLINT: implicit on purpose (table syntax)
+
+  K& required() {
+    s_.presence = Presence::Required;
+    return *this;
+  }
+  // Optional: may stay unset (the getter then reports no value; is_set/has_value tell).
+  K& optional() {
+    s_.presence = Presence::Optional;
+    return *this;
+  }
+  // Absent => the value of another key (same type), e.g. TimeOfFirstSnapshot <- TimeBegin.
+  K& from(std::string_view key) {
+    s_.presence = Presence::Optional;
+    s_.default_from = key;
+    return *this;
+  }
+  K& def(double v) {
+    s_.presence = Presence::Defaulted;
+    if (s_.type == ValueType::Double)
+      s_.default_value = v;
+    else
+      s_.default_value = static_cast<long long>(v);
+    return *this;
+  }
+  K& def_text(const char* v) {
+    s_.presence = Presence::Defaulted;
+    s_.default_value = std::string(v);
+    return *this;
+  }
+  K& gt(double v) { return lower(v, false); }
+  K& ge(double v) { return lower(v, true); }
+  K& lt(double v) { return upper(v, false); }
+  K& le(double v) { return upper(v, true); }
+  K& one_of(std::vector<long long> v) {
+    s_.allowed = std::move(v);
+    return *this;
+  }
+  K& counts(std::vector<int> v) {
+    s_.allowed_counts = std::move(v);
+    return *this;
+  }
+  K& restart_ok() {
+    s_.changeable_on_restart = true;
+    return *this;
+  }
+  K& check(ValueCheck c) {
+    s_.check = c;
+    return *this;
+  }
+  K& doc(std::string_view d) {
+    s_.doc = d;
+    return *this;
+  }
+
+ private:
+  K& lower(double v, bool inclusive) {
+    s_.min = Bound{true, v, inclusive};
+    return *this;
+  }
+  K& upper(double v, bool inclusive) {
+    s_.max = Bound{true, v, inclusive};
+    return *this;
+  }
+  KeySpec s_;
+};
+
+K integer(std::string_view n, Section s) {
+  return K(n, ValueType::Int, s);
+}
+K flag(std::string_view n, Section s) {
+  return K(n, ValueType::Bool, s);
+}
+K real(std::string_view n, Section s) {
+  return K(n, ValueType::Double, s);
+}
+K text(std::string_view n, Section s) {
+  return K(n, ValueType::String, s);
+}
+K reals(std::string_view n, Section s) {
+  return K(n, ValueType::DoubleList, s);
+}
+
+// --- Extra validations with a specific message -------------------------------------------
+
+std::string no_self_gravity(const Value& v) {
+  if (std::get<long long>(v) == 1)
+    return "self-gravity is not implemented yet; set SelfGravityOn 0 (it arrives with the "
+           "gravity module)";
+  return "";
+}
+
+std::string no_comoving(const Value& v) {
+  if (std::get<long long>(v) == 1)
+    return "comoving integration (cosmology) is not implemented yet; set ComovingIntegrationOn 0";
+  return "";
+}
+
+std::string hdf5_only(const Value& v) {
+  const long long f = std::get<long long>(v);
+  if (f == 1 || f == 2)
+    return "legacy GADGET binary formats 1 and 2 are not supported: expected 3 (HDF5); convert "
+           "the file with GADGET-4 (restart flag 5) or a Python script";
+  return "";
+}
+
+std::string plain_base_name(const Value& v) {
+  const std::string& s = std::get<std::string>(v);
+  // The base becomes <OutputDir>/<base>_NNN[.k].hdf5: a '.' would confuse readers that split
+  // off the file number, a '/' would put snapshots outside OutputDir.
+  if (s.find_first_of("./") != std::string::npos)
+    return "the snapshot base name must not contain '.' or '/' (snapshots are written as "
+           "OutputDir/<base>_NNN.hdf5; put directories in OutputDir)";
+  return "";
+}
+
+using S = Section;
+
+std::vector<KeySpec> build_schema() {
+  return {
+      // Files
+      text("InitCondFile", S::Files)
+          .required()
+          .doc("initial-conditions file, with or without .hdf5"),
+      text("OutputDir", S::Files)
+          .def_text("output")
+          .restart_ok()
+          .doc("directory for snapshots, logs and restart files (created if its parent exists)"),
+      text("SnapshotFileBase", S::Files)
+          .def_text("snapshot")
+          .restart_ok()
+          .check(plain_base_name)
+          .doc("snapshot base name: files are OutputDir/base_NNN.hdf5 (no '.' or '/')"),
+      integer("ICFormat", S::Files)
+          .def(3)
+          .one_of({3})
+          .restart_ok()
+          .check(hdf5_only)
+          .doc("format of the initial conditions: 3 = HDF5 (GADGET or SWIFT flavour)"),
+      integer("SnapFormat", S::Files)
+          .def(3)
+          .one_of({3})
+          .restart_ok()
+          .check(hdf5_only)
+          .doc("format of snapshots: 3 = HDF5 (GADGET-4 profile)"),
+      integer("NumFilesPerSnapshot", S::Files)
+          .def(1)
+          .ge(1)
+          .restart_ok()
+          .doc("files per snapshot (reduced to the number of ranks if larger)"),
+      integer("MaxFilesWithConcurrentIO", S::Files)
+          .def(0)
+          .ge(0)
+          .restart_ok()
+          .doc("ranks reading or writing files at the same time (0 = all)"),
+
+      // Output
+      flag("OutputListOn", S::Output)
+          .def(0)
+          .restart_ok()
+          .doc("1 = output times from OutputListFilename instead of "
+               "TimeOfFirstSnapshot/TimeBetSnapshot"),
+      text("OutputListFilename", S::Output)
+          .def_text("")
+          .restart_ok()
+          .doc("file with one output time per line (used if OutputListOn = 1)"),
+      real("TimeOfFirstSnapshot", S::Output)
+          .from("TimeBegin")
+          .restart_ok()
+          .doc("time of the first snapshot (default: TimeBegin)"),
+      real("TimeBetSnapshot", S::Output)
+          .optional()
+          .gt(0)
+          .restart_ok()
+          .doc("time between snapshots; required unless OutputListOn = 1"),
+      real("TimeBetStatistics", S::Output)
+          .from("TimeBetSnapshot")
+          .gt(0)
+          .restart_ok()
+          .doc("time between entries of energy.txt (default: TimeBetSnapshot)"),
+
+      // Time
+      real("TimeBegin", S::Time).required().doc("time at the start of the simulation"),
+      real("TimeMax", S::Time)
+          .required()
+          .doc("time at the end of the simulation (>= TimeBegin; may be increased on restart)"),
+      real("CourantFac", S::Time)
+          .def(0.15)
+          .gt(0)
+          .le(1)
+          .restart_ok()
+          .doc("Courant factor of the gas time step (on the kernel support radius H)"),
+      real("MaxSizeTimestep", S::Time)
+          .def(0.01)
+          .gt(0)
+          .restart_ok()
+          .doc("largest allowed time step"),
+      real("MinSizeTimestep", S::Time)
+          .def(0)
+          .ge(0)
+          .restart_ok()
+          .doc("stop the run if a particle needs a smaller step (0 = never)"),
+      real("ErrTolIntAccuracy", S::Time)
+          .def(0.025)
+          .gt(0)
+          .le(1)
+          .restart_ok()
+          .doc("eta in the gravity time step dt = sqrt(2 eta eps / |a|)"),
+
+      // Units
+      real("UnitLength_in_cm", S::Units)
+          .def(3.085678e21)
+          .gt(0)
+          .doc("internal length unit in cm (default 1 kpc)"),
+      real("UnitMass_in_g", S::Units)
+          .def(1.989e43)
+          .gt(0)
+          .doc("internal mass unit in g (default 1e10 solar masses)"),
+      real("UnitVelocity_in_cm_per_s", S::Units)
+          .def(1e5)
+          .gt(0)
+          .doc("internal velocity unit in cm/s (default 1 km/s); time unit = length/velocity"),
+      real("GravityConstantInternal", S::Units)
+          .def(0)
+          .ge(0)
+          .doc("G in internal units (0 = computed from the units, 43007.1 for the defaults)"),
+
+      // Hydro
+      real("DesNumNgb", S::Hydro)
+          .def(32)
+          .gt(0)
+          .restart_ok()
+          .doc("desired effective number of neighbours in the kernel"),
+      real("MaxNumNgbDeviation", S::Hydro)
+          .def(0)
+          .ge(0)
+          .restart_ok()
+          .doc("allowed deviation from DesNumNgb (0 = automatic: max(DesNumNgb/640, 0.05))"),
+      real("MinGasHsmlFractional", S::Hydro)
+          .def(0)
+          .ge(0)
+          .doc("smallest smoothing length in units of the gas softening (0 = no minimum)"),
+      real("MaxHsml", S::Hydro)
+          .def(0)
+          .ge(0)
+          .restart_ok()
+          .doc("largest smoothing length in internal length units (0 = unlimited)"),
+      real("ArtBulkViscConst", S::Hydro)
+          .def(1.0)
+          .ge(0)
+          .restart_ok()
+          .doc("artificial viscosity alpha (SPH)"),
+      real("GammaAdiabatic", S::Hydro)
+          .def(5.0 / 3.0)
+          .gt(1)
+          .doc("adiabatic index gamma of the gas (default 5/3)"),
+      real("InitGasTemp", S::Hydro)
+          .def(0)
+          .ge(0)
+          .doc("initial gas temperature in K, used only where the ICs have zero internal energy"),
+      real("MinEgySpec", S::Hydro)
+          .def(0)
+          .ge(0)
+          .restart_ok()
+          .doc("floor on the specific internal energy in internal units (0 = none)"),
+
+      // Gravity
+      flag("SelfGravityOn", S::Gravity)
+          .def(0)
+          .check(no_self_gravity)
+          .doc("1 = self-gravity of all particles (not implemented yet: 0 only)"),
+
+      // Cosmology
+      flag("ComovingIntegrationOn", S::Cosmology)
+          .def(0)
+          .check(no_comoving)
+          .doc("1 = expanding background, times are scale factors (cosmology arrives later: 0 "
+               "only)"),
+      real("Omega0", S::Cosmology)
+          .def(0)
+          .ge(0)
+          .doc("matter density parameter at z = 0 (comoving runs only)"),
+      real("OmegaLambda", S::Cosmology)
+          .def(0)
+          .ge(0)
+          .doc("cosmological-constant density parameter at z = 0 (comoving runs only)"),
+      real("OmegaBaryon", S::Cosmology)
+          .def(0)
+          .ge(0)
+          .doc("baryon density parameter at z = 0 (comoving runs only)"),
+      real("HubbleParam", S::Cosmology)
+          .def(1.0)
+          .gt(0)
+          .doc("little h: H0 = 100 h km/s/Mpc; enters only the conversion to physical units"),
+      real("Hubble", S::Cosmology)
+          .def(0)
+          .ge(0)
+          .doc("H0 in internal units (0 = computed from the units: 0.1 for kpc/h and km/s)"),
+      flag("ICVelocitiesArePeculiar", S::Cosmology)
+          .def(0)
+          .doc("1 = IC velocities are peculiar a dx/dt (SWIFT); 0 = GADGET's dx/dt / sqrt(a)"),
+
+      // Domain
+      reals("BoxSize", S::Domain)
+          .optional()
+          .counts({1, 3})
+          .gt(0)
+          .doc(
+              "periodic box: one side or three sides (unset = from the IC header; 0 there = open)"),
+      real("TopNodeFactor", S::Domain)
+          .def(5)
+          .gt(0)
+          .restart_ok()
+          .doc("top-level tree leaves per rank used to balance the domain decomposition"),
+      real("ActivePartFracForNewDomainDecomp", S::Domain)
+          .def(0.01)
+          .ge(0)
+          .le(1)
+          .restart_ok()
+          .doc("redo the domain decomposition only if at least this fraction is active"),
+      real("DomainImbalanceTolerance", S::Domain)
+          .def(1.1)
+          .ge(1)
+          .restart_ok()
+          .doc("redo the decomposition when max/mean work per rank exceeds this"),
+
+      // RunControl
+      real("TimeLimitCPU", S::RunControl)
+          .def(1e9)
+          .gt(0)
+          .restart_ok()
+          .doc("wall-clock limit of this job in s; restart files are written at 85 % of it"),
+      real("CpuTimeBetRestartFile", S::RunControl)
+          .def(1e9)
+          .gt(0)
+          .restart_ok()
+          .doc("wall-clock seconds between periodic restart files"),
+      real("FlushCpuTimeDiff", S::RunControl)
+          .def(120)
+          .ge(0)
+          .restart_ok()
+          .doc("minimum wall-clock seconds between flushes of the log files"),
+      integer("MaxMemSize", S::RunControl)
+          .def(0)
+          .ge(0)
+          .restart_ok()
+          .doc("memory limit per rank in MB; exceeding it stops the run (0 = no limit)"),
+
+      // Tree
+      integer("TypeOfOpeningCriterion", S::Tree)
+          .def(1)
+          .one_of({0, 1})
+          .doc(
+              "tree opening criterion: 0 = geometric (ErrTolTheta), 1 = relative (ErrTolForceAcc)"),
+      real("ErrTolTheta", S::Tree)
+          .def(0.7)
+          .gt(0)
+          .le(2)
+          .restart_ok()
+          .doc("opening angle of the geometric criterion (also used on the first step)"),
+      real("ErrTolForceAcc", S::Tree)
+          .def(0.005)
+          .gt(0)
+          .le(1)
+          .restart_ok()
+          .doc("relative force accuracy alpha of the relative criterion"),
+      real("ErrTolThetaMax", S::Tree)
+          .def(1.0)
+          .gt(0)
+          .le(2)
+          .restart_ok()
+          .doc("largest effective opening angle allowed under the relative criterion"),
+  };
+}
+
+}  // namespace
+
+const std::vector<KeySpec>& schema() {
+  static const std::vector<KeySpec> table = build_schema();
+  return table;
+}
+
+namespace detail {
+
+std::size_t index_of(std::string_view name) {
+  static const std::unordered_map<std::string_view, std::size_t> index = [] {
+    std::unordered_map<std::string_view, std::size_t> m;
+    for (std::size_t i = 0; i < schema().size(); ++i) m.emplace(schema()[i].name, i);
+    return m;
+  }();
+  auto it = index.find(name);
+  return it == index.end() ? schema().size() : it->second;
+}
+
+std::string_view foreign_key_hint(std::string_view name) {
+  // Keys a GADGET or GIZMO user may bring along, with what gadfly does instead. They stay errors
+  // (a silently ignored key is a silently different run) but the message says what to do.
+  static const std::unordered_map<std::string_view, std::string_view> hints = {
+      {"PeriodicBoundariesOn", "GADGET-2 key: gadfly makes the box periodic when BoxSize > 0"},
+      {"NumFilesWrittenInParallel", "GADGET-2 key: use MaxFilesWithConcurrentIO"},
+      {"TreeDomainUpdateFrequency", "GADGET-2 key: use ActivePartFracForNewDomainDecomp"},
+      {"MinGasTemp", "GADGET-2/GIZMO key: use MinEgySpec (a floor on the specific energy)"},
+      {"TypeOfTimestepCriterion", "GADGET-2 key without effect: remove it"},
+      {"EnergyFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
+      {"InfoFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
+      {"TimingsFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
+      {"CpuFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
+      {"RestartFile", "GADGET-2 key: restart files have fixed names in OutputDir; remove it"},
+      {"BufferSize", "GADGET-2 key: memory is managed automatically (see MaxMemSize); remove it"},
+      {"PartAllocFactor", "GADGET-2 key: memory is managed automatically; remove it"},
+      {"TreeAllocFactor", "GADGET-2 key: memory is managed automatically; remove it"},
+      {"ResubmitOn", "GADGET-2 key: not supported; resubmit from the job script (file 'cont')"},
+      {"ResubmitCommand", "GADGET-2 key: not supported; resubmit from the job script"},
+  };
+  auto it = hints.find(name);
+  return it == hints.end() ? std::string_view() : it->second;
+}
+
+namespace {
+
+// Read-only view of the values during cross-checks.
+struct View {
+  const ParameterSetBuilder& set;
+  const Value& value(std::string_view key) const { return set.value(index_of(key)); }
+  bool has(std::string_view key) const {
+    return !std::holds_alternative<std::monostate>(value(key));
+  }
+  // Given in the file but with an error already reported: stay quiet about it.
+  bool broken(std::string_view key) const { return line(key) > 0 && !has(key); }
+  int line(std::string_view key) const { return set.line(index_of(key)); }
+  double d(std::string_view key) const { return std::get<double>(value(key)); }
+  long long i(std::string_view key) const { return std::get<long long>(value(key)); }
+};
+
+// "file:line" of a key, or just "file" when the key was defaulted.
+std::string where(const std::string& file, int line) {
+  return line > 0 ? file + ":" + std::to_string(line) : file;
+}
+
+}  // namespace
+
+void cross_check(const ParameterSetBuilder& set, const std::string& file,
+                 std::vector<std::string>& errors) {
+  const View v{set};
+
+  if (v.has("TimeBegin") && v.has("TimeMax") && v.d("TimeMax") < v.d("TimeBegin")) {
+    errors.push_back(
+        where(file, v.line("TimeMax")) + ": key 'TimeMax' value '" + format_double(v.d("TimeMax")) +
+        "' is smaller than TimeBegin = " + format_double(v.d("TimeBegin")) + " (line " +
+        std::to_string(v.line("TimeBegin")) + "): expected TimeMax >= TimeBegin");
+  }
+
+  if (v.has("OutputListOn")) {
+    const bool list = v.i("OutputListOn") == 1;
+    if (!list && !v.has("TimeBetSnapshot") && !v.broken("TimeBetSnapshot")) {
+      errors.push_back(file +
+                       ": missing required key 'TimeBetSnapshot' (a floating-point number: time "
+                       "between snapshots; required unless OutputListOn = 1)");
+    } else if (list && !v.has("TimeBetStatistics") && !v.broken("TimeBetStatistics") &&
+               !v.broken("TimeBetSnapshot")) {
+      // TimeBetStatistics defaults to TimeBetSnapshot, which an output-list run may omit.
+      errors.push_back(file +
+                       ": missing required key 'TimeBetStatistics' (a floating-point number: "
+                       "time between entries of energy.txt; needed when OutputListOn = 1 and "
+                       "TimeBetSnapshot is not given)");
+    }
+    if (list && v.has("OutputListFilename") &&
+        std::get<std::string>(v.value("OutputListFilename")).empty()) {
+      errors.push_back(where(file, v.line("OutputListOn")) +
+                       ": key 'OutputListOn' is 1 but OutputListFilename is not given: expected "
+                       "the name of a file with one output time per line");
+    }
+  }
+
+  if (v.has("MinSizeTimestep") && v.has("MaxSizeTimestep") &&
+      v.d("MinSizeTimestep") > v.d("MaxSizeTimestep")) {
+    errors.push_back(where(file, v.line("MinSizeTimestep")) + ": key 'MinSizeTimestep' value '" +
+                     format_double(v.d("MinSizeTimestep")) +
+                     "' is larger than MaxSizeTimestep = " + format_double(v.d("MaxSizeTimestep")) +
+                     ": expected MinSizeTimestep <= MaxSizeTimestep");
+  }
+}
+
+}  // namespace detail
+}  // namespace gadfly::params
