@@ -122,7 +122,7 @@ class ParameterSet {
     Value value;   // std::monostate while unset
     int line = 0;  // 0: not given in the file
   };
-  const Entry& entry(std::string_view key, ValueType expected, bool allow_int_for_bool) const;
+  const Entry& entry(std::string_view key, ValueType expected, bool allow_bool_for_int) const;
   std::vector<Entry> entries_;  // one per schema row, same order
   std::string source_file_;
 };
