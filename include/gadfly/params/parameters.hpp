@@ -81,15 +81,15 @@ std::string value_text(const Value& value);
 
 /// One key's value as the run uses it: for parameters-usedvalues and the /Parameters HDF5 group.
 struct UsedValue {
-  std::string name;             ///< key name
-  ValueType type;               ///< key type
-  Section section;              ///< key section
-  bool has_value = false;       ///< false only for an unset optional key (then text is "")
-  bool defaulted = false;       ///< true if not given in the file
-  std::string text;             ///< value as written in a parameter file
-  long long int_value = 0;      ///< Int and Bool
-  double double_value = 0.0;    ///< Double
-  std::vector<double> doubles;  ///< DoubleList
+  std::string name;                  ///< key name
+  ValueType type = ValueType::Int;   ///< key type
+  Section section = Section::Files;  ///< key section
+  bool has_value = false;            ///< false only for an unset optional key (then text is "")
+  bool defaulted = false;            ///< true if not given in the file
+  std::string text;                  ///< value as written in a parameter file
+  long long int_value = 0;           ///< Int and Bool
+  double double_value = 0.0;         ///< Double
+  std::vector<double> doubles;       ///< DoubleList
 };
 
 /// Parsed and defaulted values of every schema key.
