@@ -1,0 +1,223 @@
+"""Command line of ``ics/make_ics.py``: one subcommand per generator.
+
+Example::
+
+    python3 ics/make_ics.py sod -o sod_3d                 # 147456 particles, gamma 5/3
+    python3 ics/make_ics.py sod --dim 1 --npart 900 --gamma 1.4 --mach 10 -o sod_1d
+    python3 ics/make_ics.py plummer --npart 20000 --num-files 4 -o plummer
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from fractions import Fraction
+from typing import List, Optional
+
+import numpy as np
+
+from .ictypes import ICs, TYPE_NAMES
+from .kh import kh_ics
+from .lattice import lattice_ics, perturbed_lattice_ics
+from .plummer import plummer_ics
+from .sedov import sedov_ics
+from .sod import sod_ics
+from .writer import write_ics
+
+
+def number(text: str) -> float:
+    """argparse type: a float, also written as a fraction such as ``5/3``."""
+    try:
+        return float(Fraction(text)) if "/" in text else float(text)
+    except (ValueError, ZeroDivisionError):
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+
+
+def _common(p: argparse.ArgumentParser, default_output: str) -> None:
+    g = p.add_argument_group("output")
+    g.add_argument("-o", "--output", default=default_output,
+                   help="output name without .hdf5 (default: %(default)s); multi-file ICs are "
+                        "<output>.<k>.hdf5")
+    g.add_argument("--num-files", type=int, default=1, metavar="K",
+                   help="split into K files (default: 1)")
+    g.add_argument("--swift", action="store_true",
+                   help="SWIFT flavour: BoxSize[3], 7-element header arrays, 1-element scalars")
+    g.add_argument("--hsml", action="store_true",
+                   help="also write gas SmoothingLength (kernel support radius H) estimated "
+                        "from the intended density")
+    g.add_argument("--hsml-ngb", type=float, default=None, metavar="N",
+                   help="neighbour number for --hsml (default 4/16/32 in 1D/2D/3D)")
+    g.add_argument("-q", "--quiet", action="store_true", help="print nothing")
+
+
+def _lattice_args(p: argparse.ArgumentParser, default_n: Optional[int] = 32) -> None:
+    p.add_argument("--dim", type=int, choices=(1, 2, 3), default=3, help="dimension (default 3)")
+    n = p.add_mutually_exclusive_group()
+    n.add_argument("--n", type=int, default=None,
+                   help=f"particles per side (default {default_n})")
+    n.add_argument("--npart", type=int, default=None,
+                   help="total number of particles (cubic: must be n^dim)")
+    p.add_argument("--lattice", choices=("cubic", "hcp"), default="cubic",
+                   help="cubic or hexagonal close packed (box adjusted to its periodicity)")
+    p.add_argument("--box", type=number, default=1.0, help="box side (default 1)")
+    p.add_argument("--rho", type=number, default=1.0, help="density (default 1)")
+    p.add_argument("--u", type=number, default=1.0,
+                   help="specific internal energy of gas (default 1)")
+    p.add_argument("--ptype", type=int, choices=range(6), default=0,
+                   help="particle type (default 0 = gas)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argparse parser with all subcommands."""
+    parser = argparse.ArgumentParser(
+        prog="make_ics.py",
+        description="Write gadfly initial conditions (GADGET-flavour HDF5, docs/formats.md 1.9).")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="SUBCOMMAND")
+
+    p = sub.add_parser("lattice", help="uniform cubic or hcp lattice in a periodic box")
+    _lattice_args(p)
+    _common(p, "lattice")
+
+    p = sub.add_parser("perturbed-lattice", help="lattice with small random displacements")
+    _lattice_args(p)
+    p.add_argument("--amplitude", type=number, default=0.1,
+                   help="maximum displacement per axis in units of the spacing (default 0.1)")
+    p.add_argument("--seed", type=int, default=42, help="random seed (default 42)")
+    _common(p, "perturbed_lattice")
+
+    p = sub.add_parser("plummer", help="Plummer sphere of gas, isolated or in a box")
+    p.add_argument("--npart", type=int, default=10000, help="particles (default 10000)")
+    p.add_argument("--a", type=number, default=1.0, help="scale radius (default 1)")
+    p.add_argument("--mass", type=number, default=1.0, help="Plummer mass M (default 1)")
+    p.add_argument("--box", type=number, default=0.0,
+                   help="periodic box side; 0 = isolated, centred on the origin (default)")
+    p.add_argument("--rmax", type=number, default=None,
+                   help="truncation radius (default: none if isolated, box/2 in a box)")
+    p.add_argument("--u", type=number, default=0.05, help="internal energy (default 0.05)")
+    p.add_argument("--sigma-v", type=number, default=0.0,
+                   help="1D dispersion of random velocities (default 0: at rest)")
+    p.add_argument("--ptype", type=int, choices=range(6), default=0,
+                   help="particle type (default 0 = gas)")
+    p.add_argument("--seed", type=int, default=42, help="random seed (default 42)")
+    _common(p, "plummer")
+
+    p = sub.add_parser("sod", help="Sod shock tube, 1D or 3D, equal masses (numerics.md 8.1)")
+    p.add_argument("--dim", type=int, choices=(1, 3), default=3, help="dimension (default 3)")
+    p.add_argument("--n-dense", type=int, default=32,
+                   help="3D: particles across the tube width on the dense side (default 32)")
+    p.add_argument("--width", type=number, default=0.25, help="3D: tube width W (default 0.25)")
+    p.add_argument("--npart", type=int, default=450,
+                   help="1D: total particles, a multiple of 9 (default 450 = 400 + 50)")
+    p.add_argument("--gamma", type=number, default=5.0 / 3.0, help="adiabatic index (5/3)")
+    pr = p.add_mutually_exclusive_group()
+    pr.add_argument("--pr", type=number, default=None, help="right pressure (default 0.1)")
+    pr.add_argument("--mach", type=number, default=None,
+                    help="choose P_R for this shock Mach number instead")
+    p.add_argument("--rho-l", type=number, default=1.0, help="left density (default 1)")
+    p.add_argument("--pl", type=number, default=1.0, help="left pressure (default 1)")
+    _common(p, "sod")
+
+    p = sub.add_parser("sedov", help="Sedov-Taylor blast wave, 2D or 3D (numerics.md 8.2)")
+    p.add_argument("--dim", type=int, choices=(2, 3), default=3, help="dimension (default 3)")
+    p.add_argument("--n", type=int, default=64, help="particles per side (default 64)")
+    p.add_argument("--lattice", choices=("cubic", "hcp"), default="cubic",
+                   help="lattice (default cubic)")
+    p.add_argument("--ninj", type=int, default=None,
+                   help="particles receiving the energy (default 32 in 3D, 16 in 2D)")
+    p.add_argument("--energy", type=number, default=1.0, help="blast energy E (default 1)")
+    p.add_argument("--rho0", type=number, default=1.0, help="density (default 1)")
+    p.add_argument("--p0", type=number, default=1e-6, help="background pressure (1e-6)")
+    p.add_argument("--gamma", type=number, default=5.0 / 3.0, help="adiabatic index (5/3)")
+    p.add_argument("--box", type=number, default=1.0, help="box side (default 1)")
+    _common(p, "sedov")
+
+    p = sub.add_parser("kh", help="2D Kelvin-Helmholtz, McNally et al. 2012 (numerics.md 8.3)")
+    p.add_argument("--n", type=int, default=128,
+                   help="particles per unit length in the low-density phase (default 128)")
+    p.add_argument("--method", choices=("rows", "stretch", "masses"), default="rows",
+                   help="rows (equal masses, default), stretch (equal masses, inverse-CDF "
+                        "remap of a lattice) or masses (uniform lattice, unequal masses)")
+    p.add_argument("--gamma", type=number, default=5.0 / 3.0, help="adiabatic index (5/3)")
+    p.add_argument("--pressure", type=number, default=2.5, help="pressure (default 2.5)")
+    p.add_argument("--rho1", type=number, default=1.0, help="low density (default 1)")
+    p.add_argument("--rho2", type=number, default=2.0, help="high density (default 2)")
+    p.add_argument("--vy-amp", type=number, default=0.01,
+                   help="amplitude of v_y = A sin(4 pi x) (default 0.01)")
+    _common(p, "kh")
+    return parser
+
+
+def make(args: argparse.Namespace) -> ICs:
+    """Run the generator selected by parsed ``args``."""
+    c = args.command
+    if c in ("lattice", "perturbed-lattice"):
+        n = args.n if (args.n is not None or args.npart is not None) else 32
+        kw = dict(dim=args.dim, n=n, npart=args.npart, kind=args.lattice, box=args.box,
+                  rho=args.rho, u=args.u, ptype=args.ptype)
+        if c == "lattice":
+            return lattice_ics(**kw)
+        return perturbed_lattice_ics(amplitude=args.amplitude, seed=args.seed, **kw)
+    if c == "plummer":
+        return plummer_ics(npart=args.npart, a=args.a, mass=args.mass, box=args.box,
+                           rmax=args.rmax, u=args.u, sigma_v=args.sigma_v, ptype=args.ptype,
+                           seed=args.seed)
+    if c == "sod":
+        return sod_ics(dim=args.dim, n_dense=args.n_dense, width=args.width, npart=args.npart,
+                       gamma=args.gamma, p_r=args.pr, mach=args.mach, rho_l=args.rho_l,
+                       p_l=args.pl)
+    if c == "sedov":
+        return sedov_ics(dim=args.dim, n=args.n, n_inj=args.ninj, energy=args.energy,
+                         rho0=args.rho0, p0=args.p0, gamma=args.gamma, box=args.box,
+                         kind=args.lattice)
+    if c == "kh":
+        return kh_ics(n=args.n, method=args.method, gamma=args.gamma, pressure=args.pressure,
+                      rho1=args.rho1, rho2=args.rho2, vy_amp=args.vy_amp)
+    raise ValueError(f"unknown subcommand {c}")
+
+
+def _fmt(v) -> str:
+    if isinstance(v, np.ndarray):
+        return "[" + ", ".join(f"{x:.6g}" for x in v.ravel()) + "]"
+    if isinstance(v, float):
+        return f"{v:.8g}"
+    return str(v)
+
+
+def summary(ics: ICs, paths: List[str]) -> str:
+    """Human-readable report of what was written."""
+    lines = [f"wrote {len(paths)} file(s): " + ", ".join(paths)]
+    n = ics.npart()
+    for t in range(len(n)):
+        if n[t]:
+            m = ics.particles[t]["Masses"]
+            lines.append(f"  PartType{t} ({TYPE_NAMES[t]}): {n[t]} particles, mass "
+                         f"{m.min():.8g}" + ("" if m.min() == m.max() else f"..{m.max():.8g}"))
+    box = "isolated (BoxSize 0)" if not ics.periodic else _fmt(ics.box)
+    lines.append(f"  dimension {ics.dim}, box {box}")
+    for k, v in ics.info.items():
+        if k not in ("Command",):
+            lines.append(f"  {k} = {_fmt(v)}")
+    return "\n".join(lines)
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Entry point: parse ``argv``, generate, write, report; returns the exit status."""
+    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parser.parse_args(argv)
+    if args.num_files < 1:
+        parser.error("--num-files must be >= 1")
+    try:
+        ics = make(args)
+        ics.info["Command"] = "make_ics.py " + " ".join(shlex.quote(a) for a in argv)
+        paths = write_ics(ics, args.output, num_files=args.num_files,
+                          flavour="swift" if args.swift else "gadget", hsml=args.hsml,
+                          hsml_ngb=args.hsml_ngb)
+    except ValueError as err:
+        parser.error(str(err))
+    if not args.quiet:
+        print(summary(ics, paths))
+        if args.swift and args.num_files > 1:
+            print("  note: SWIFT itself reads only single-file ICs")
+    return 0
