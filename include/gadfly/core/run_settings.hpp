@@ -1,0 +1,49 @@
+/// @file run_settings.hpp  The parameters of the run loop and output, read once at start.
+///
+/// Each module reads its own section of the parameter set into a small struct (DESIGN.md 4);
+/// these are the ones of core/ (files, output schedule, time, domain).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gadfly/core/types.hpp"
+#include "gadfly/core/units.hpp"
+#include "gadfly/params/parameters.hpp"
+
+namespace gadfly {
+
+/// Files, output and time settings of the run loop.
+struct RunSettings {
+  std::string parameter_file;
+  std::string init_cond_file;
+  std::string output_dir;
+  std::string snapshot_base;
+  int num_files_per_snapshot = 1;
+  double time_begin = 0, time_max = 0;
+  double time_first_snapshot = 0, time_bet_snapshot = 0;
+  bool output_list_on = false;
+  std::string output_list_file;
+  double max_size_timestep = 0, min_size_timestep = 0;
+  std::optional<std::vector<double>> box_size;  ///< 1 or 3 values from the file, if given
+  double domain_imbalance_tolerance = 1.1;
+  double time_limit_cpu = 1e9;
+  UnitSystem units;
+  double omega0 = 0, omega_lambda = 0, omega_baryon = 0, hubble_param = 1;
+};
+
+/// Settings of the density loop (numerics.md 2.2).
+struct DensitySettings {
+  double des_num_ngb = 32;
+  double max_num_ngb_deviation = 0.05;
+  double max_hsml = 0;
+  double min_gas_hsml = 0;
+};
+
+/// Read the core sections from the parameters.
+RunSettings read_run_settings(const params::ParameterSet& p);
+/// Read the density settings (MaxNumNgbDeviation 0 => max(DesNumNgb/640, 0.05)).
+DensitySettings read_density_settings(const params::ParameterSet& p);
+
+}  // namespace gadfly
