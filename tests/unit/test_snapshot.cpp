@@ -5,6 +5,8 @@
 #include <stdlib.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -152,7 +154,11 @@ class SnapshotTest : public ::testing::Test {
   }
   void TearDown() override {
     comm.barrier();
-    if (comm.is_root()) fs::remove_all(dir);
+    // GADFLY_KEEP_TEST_FILES=1 keeps the snapshots for inspection with h5py/yt/pynbody.
+    if (comm.is_root() && std::getenv("GADFLY_KEEP_TEST_FILES") != nullptr)
+      std::printf("kept %s\n", dir.c_str());
+    else if (comm.is_root())
+      fs::remove_all(dir);
   }
   Communicator comm;
   std::string dir;
