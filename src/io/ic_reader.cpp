@@ -244,7 +244,7 @@ std::optional<std::string> find_duplicates(const mpi::Communicator& comm,
   const std::uint64_t none = std::numeric_limits<std::uint64_t>::max();
   const std::uint64_t mine = run_begin < recv.size() ? recv[run_begin].id : none;
   const std::uint64_t smallest = comm.min<unsigned long long>(mine);
-  // An ID equal to the sentinel can only be reported by the rank that owns it.
+  // The flag separates "no duplicate" from a duplicated ID that happens to equal the sentinel.
   const bool any = comm.any(run_begin < recv.size());
   std::optional<std::string> error;
   if (any && mine == smallest && run_begin < recv.size()) {
@@ -318,11 +318,10 @@ std::optional<Vec3> resolve_box_sides(const std::vector<double>& param_box, cons
       for (int d = 0; d < nd; ++d) mismatch = mismatch || differ(p[d], f[d]);
     }
     if (mismatch) {
-      auto text = [nd](const Vec3& v, bool scalar) {
+      auto text = [](const Vec3& v, bool scalar) {
         if (scalar) return fmt(v[0]);
         std::string s = "[";
         for (int d = 0; d < 3; ++d) s += (d ? ", " : "") + fmt(v[d]);
-        (void)nd;
         return s + "]";
       };
       throw InputError("BoxSize disagreement: the parameter file gives BoxSize = " +

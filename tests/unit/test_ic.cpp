@@ -174,6 +174,8 @@ class IcTest : public ::testing::Test {
     comm.broadcast(dir);
   }
   void TearDown() override {
+    // Every HDF5 handle of the reader/writer (and of the test) must be closed again.
+    EXPECT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL), 0);
     comm.barrier();
     if (comm.is_root()) fs::remove_all(dir);
   }

@@ -153,6 +153,8 @@ class SnapshotTest : public ::testing::Test {
     comm.broadcast(dir);
   }
   void TearDown() override {
+    // Every HDF5 handle of the reader/writer (and of the test) must be closed again.
+    EXPECT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL), 0);
     comm.barrier();
     // GADFLY_KEEP_TEST_FILES=1 keeps the snapshots for inspection with h5py/yt/pynbody.
     if (comm.is_root() && std::getenv("GADFLY_KEEP_TEST_FILES") != nullptr)
