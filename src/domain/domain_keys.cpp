@@ -1,0 +1,132 @@
+#include <algorithm>
+#include <cmath>
+
+#include "gadfly/domain/peano.hpp"
+
+namespace gadfly::domain {
+
+// Skilling (2004): axes -> transposed Hilbert index, then interleave the bits, most significant
+// level first, axis 0 first within a level.
+PeanoKey hilbert_key(std::array<std::uint64_t, 3> x, int dim, int bits) {
+  if (dim == 1) return x[0];
+  const std::uint64_t top = std::uint64_t(1) << (bits - 1);
+  // Inverse undo: reflect or swap lower bits so each level's sub-curve has the same orientation.
+  for (std::uint64_t q = top; q > 1; q >>= 1) {
+    const std::uint64_t p = q - 1;
+    for (int i = 0; i < dim; ++i) {
+      if (x[i] & q) {
+        x[0] ^= p;
+      } else {
+        const std::uint64_t t = (x[0] ^ x[i]) & p;
+        x[0] ^= t;
+        x[i] ^= t;
+      }
+    }
+  }
+  // Gray encode.
+  for (int i = 1; i < dim; ++i) x[i] ^= x[i - 1];
+  std::uint64_t t = 0;
+  for (std::uint64_t q = top; q > 1; q >>= 1)
+    if (x[dim - 1] & q) t ^= q - 1;
+  for (int i = 0; i < dim; ++i) x[i] ^= t;
+  PeanoKey key = 0;
+  for (int b = bits - 1; b >= 0; --b)
+    for (int i = 0; i < dim; ++i) key = (key << 1) | ((x[i] >> b) & 1);
+  return key;
+}
+
+std::array<std::uint64_t, 3> hilbert_cell(PeanoKey key, int dim, int bits) {
+  std::array<std::uint64_t, 3> x{0, 0, 0};
+  if (dim == 1) {
+    x[0] = key;
+    return x;
+  }
+  // De-interleave into the transposed index.
+  for (int b = bits - 1; b >= 0; --b)
+    for (int i = 0; i < dim; ++i) {
+      const int shift = b * dim + (dim - 1 - i);
+      x[i] |= ((key >> shift) & 1) << b;
+    }
+  const std::uint64_t n = std::uint64_t(2) << (bits - 1);
+  // Gray decode.
+  std::uint64_t t = x[dim - 1] >> 1;
+  for (int i = dim - 1; i > 0; --i) x[i] ^= x[i - 1];
+  x[0] ^= t;
+  // Undo excess work.
+  for (std::uint64_t q = 2; q != n; q <<= 1) {
+    const std::uint64_t p = q - 1;
+    for (int i = dim - 1; i >= 0; --i) {
+      if (x[i] & q) {
+        x[0] ^= p;
+      } else {
+        t = (x[0] ^ x[i]) & p;
+        x[0] ^= t;
+        x[i] ^= t;
+      }
+    }
+  }
+  return x;
+}
+
+KeyGrid KeyGrid::make(const Box& box, const Vec3& ext_lo, const Vec3& ext_hi, double pad, int dim) {
+  KeyGrid g;
+  g.dim = dim;
+  g.bits = key_bits_per_axis(dim);
+  Vec3 span{0, 0, 0};
+  for (int d = 0; d < dim; ++d) {
+    if (box.periodic[d] && box.len[d] > 0) {
+      g.lo[d] = box.lo[d];
+      span[d] = box.len[d];
+      g.period[d] = box.len[d];
+    } else {
+      g.lo[d] = ext_lo[d];
+      span[d] = std::max(0.0, ext_hi[d] - ext_lo[d]);
+    }
+  }
+  double side = 0.0;
+  for (int d = 0; d < dim; ++d) side = std::max(side, span[d]);
+  if (!(side > 0)) side = 1.0;  // all particles at one point (or none): any grid works
+  // Open axes get a margin so that particles drifting a little stay on distinct cells.
+  double grow = 0.0;
+  for (int d = 0; d < dim; ++d)
+    if (g.period[d] == 0.0) {
+      g.lo[d] -= pad * side;
+      grow = 2 * pad * side;
+    }
+  g.side = side + grow;
+  return g;
+}
+
+std::array<std::uint64_t, 3> KeyGrid::cell(const Vec3& x) const {
+  std::array<std::uint64_t, 3> c{0, 0, 0};
+  const double n_cells = std::ldexp(1.0, bits);
+  const std::uint64_t max_cell = (bits >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << bits) - 1);
+  for (int d = 0; d < dim; ++d) {
+    double t = x[d] - lo[d];
+    if (period[d] > 0) {
+      t = std::fmod(t, period[d]);
+      if (t < 0) t += period[d];
+    }
+    const double f = t / side * n_cells;
+    if (!(f > 0)) {
+      c[d] = 0;  // also catches NaN
+    } else if (f >= n_cells) {
+      c[d] = max_cell;
+    } else {
+      c[d] = std::min(static_cast<std::uint64_t>(f), max_cell);
+    }
+  }
+  return c;
+}
+
+PeanoKey KeyGrid::key(const Vec3& x) const {
+  return hilbert_key(cell(x), dim, bits);
+}
+
+std::vector<PeanoKey> compute_keys(const KeyGrid& grid, const std::vector<Vec3>& positions) {
+  std::vector<PeanoKey> keys(positions.size());
+  for (std::size_t i = 0; i < positions.size(); ++i) keys[i] = grid.key(positions[i]);
+  return keys;
+}
+
+}  // namespace gadfly::domain
