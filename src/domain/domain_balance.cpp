@@ -69,15 +69,14 @@ void Decomposition::find_splits(const mpi::Communicator& comm,
   const std::uint64_t weight_max = std::max<std::uint64_t>(1, std::uint64_t(f * double(w_total)));
 
   // Refine the top-level tree level by level; every rank holds the same leaves (exact sums).
+  // One round splits every leaf that `split_it` selects into its children.
   leaves_.assign(1, TopLeaf{0, end, n_total, w_total});
-  auto too_big = [&](const TopLeaf& l) {
-    return l.size > 1 && l.count > 1 && (l.count > count_max || l.weight > weight_max);
-  };
-  while (std::any_of(leaves_.begin(), leaves_.end(), too_big)) {
+  auto refine = [&](auto split_it) {
     std::vector<TopLeaf> next;
     std::vector<std::size_t> fresh;  // indices in next of the new children
-    for (const TopLeaf& l : leaves_) {
-      if (!too_big(l)) {
+    for (std::size_t j = 0; j < leaves_.size(); ++j) {
+      const TopLeaf& l = leaves_[j];
+      if (!split_it(j)) {
         next.push_back(l);
         continue;
       }
@@ -96,13 +95,37 @@ void Decomposition::find_splits(const mpi::Communicator& comm,
       next[fresh[k]].weight = hist[2 * k + 1];
     }
     leaves_.swap(next);
+  };
+  auto splittable = [&](const TopLeaf& l) { return l.size > 1 && l.count > 1; };
+  auto too_big = [&](std::size_t j) {
+    const TopLeaf& l = leaves_[j];
+    return splittable(l) && (l.count > count_max || l.weight > weight_max);
+  };
+  while (true) {
+    bool any = false;
+    for (std::size_t j = 0; j < leaves_.size() && !any; ++j) any = too_big(j);
+    if (!any) break;
+    refine(too_big);
   }
 
-  // Memory ceiling: (1 + slack) x mean, but never below the mean itself (rounded up).
+  // Memory ceiling: (1 + slack) x mean, but never below the mean itself (rounded up). Where a
+  // leaf is too coarse to cut inside a rank's allowed count window, refine it and cut again.
   const std::uint64_t ceil_mean = (n_total + n_ranks - 1) / n_ranks;
   const std::uint64_t cap = std::max<std::uint64_t>(
       ceil_mean, static_cast<std::uint64_t>((1.0 + params_.slack) * double(n_total) / n_ranks));
-  std::vector<std::size_t> cut = cut_leaves(leaves_, n_ranks, cap);
+  std::vector<std::size_t> cut, blocking;
+  while (true) {
+    cut = cut_leaves(leaves_, n_ranks, cap, &blocking);
+    std::vector<char> mark(leaves_.size(), 0);
+    bool any = false;
+    for (std::size_t j : blocking)
+      if (splittable(leaves_[j])) {
+        mark[j] = 1;
+        any = true;
+      }
+    if (!any) break;
+    refine([&](std::size_t j) { return mark[j] != 0; });
+  }
   splits_.assign(n_ranks + 1, end);
   for (int r = 0; r < n_ranks; ++r)
     splits_[r] = cut[r] < leaves_.size() ? leaves_[cut[r]].begin : end;
@@ -110,7 +133,8 @@ void Decomposition::find_splits(const mpi::Communicator& comm,
 }
 
 std::vector<std::size_t> cut_leaves(const std::vector<TopLeaf>& leaves, int n_ranks,
-                                    std::uint64_t cap) {
+                                    std::uint64_t cap, std::vector<std::size_t>* blocking) {
+  if (blocking) blocking->clear();
   const std::size_t n_leaves = leaves.size();
   std::vector<std::uint64_t> cc(n_leaves + 1, 0), wc(n_leaves + 1, 0);
   for (std::size_t j = 0; j < n_leaves; ++j) {
@@ -145,6 +169,7 @@ std::vector<std::size_t> cut_leaves(const std::vector<TopLeaf>& leaves, int n_ra
     } else {
       // No leaf boundary inside the count window (a leaf too big to cut): least violation.
       j = (lo - cc[jb] <= cc[ja] - hi) ? jb : ja;
+      if (blocking) blocking->push_back(jb);  // leaf jb spans the whole window
     }
     cut[r] = std::max(j, prev);
   }

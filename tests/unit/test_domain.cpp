@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <random>
 
 #include "gadfly/domain/decomposition.hpp"
@@ -208,9 +210,16 @@ void run_decomposition(const Case& c) {
   check_invariants(comm, all, s, dec);
   check_global_order(comm, box, all, s, p);
   EXPECT_EQ(rep.n_total, all.size());
-  // The memory ceiling holds up to one top-level leaf of slack.
-  const double leaf = p.leaf_fraction * rep.mean_count;
-  EXPECT_LE(double(rep.max_count), (1.0 + p.slack) * rep.mean_count + leaf + 1);
+  if (comm.is_root() && std::getenv("GADFLY_TEST_VERBOSE"))
+    std::printf("ranks %d: count max/mean %.4f  cost max/mean %.4f  leaves %zu  moved %llu\n",
+                comm.size(), rep.count_imbalance, rep.cost_imbalance, rep.n_leaves,
+                static_cast<unsigned long long>(rep.n_moved));
+  // The memory ceiling holds exactly (no duplicate keys here, so every leaf can be cut).
+  const std::uint64_t n_ranks = comm.size();
+  const std::uint64_t cap =
+      std::max<std::uint64_t>((all.size() + n_ranks - 1) / n_ranks,
+                              static_cast<std::uint64_t>((1.0 + p.slack) * all.size() / n_ranks));
+  EXPECT_LE(rep.max_count, cap);
   if (c.layout == Layout::Uniform) {
     EXPECT_LE(rep.cost_imbalance, 1.0 + p.imbalance_tolerance)
         << "count " << rep.count_imbalance << " leaves " << rep.n_leaves;

@@ -103,9 +103,11 @@ std::vector<std::uint64_t> cost_weights(const mpi::Communicator& comm,
 
 /// Cut a key-ordered leaf sequence into n_ranks contiguous pieces: piece r ends at the leaf
 /// boundary whose cumulative weight is closest to r/n of the total while every piece holds at
-/// most cap particles when the leaves allow it. Returns the n_ranks + 1 boundary indices.
+/// most cap particles when the leaves allow it. Returns the n_ranks + 1 boundary indices;
+/// blocking (if given) lists the leaves too coarse to cut within the ceiling (refine and retry).
 std::vector<std::size_t> cut_leaves(const std::vector<TopLeaf>& leaves, int n_ranks,
-                                    std::uint64_t cap);
+                                    std::uint64_t cap,
+                                    std::vector<std::size_t>* blocking = nullptr);
 
 /// Local order (gas first, then key, then ID): new particle k is old particle order[k].
 std::vector<std::size_t> local_order(const std::vector<PeanoKey>& key,
