@@ -1,6 +1,10 @@
 // Snapshot writer: GADGET profile of formats.md 1.9, serial HDF5 coordinated across ranks.
 #include "gadfly/io/snapshot_writer.hpp"
 
+#include <cstdlib>
+
+#include "gadfly/core/config_info.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -298,14 +302,16 @@ std::string snapshot_temp_path(const SnapshotSpec& spec, int k) {
 }
 
 std::vector<Attribute> build_config_attributes() {
+  // GADGET-4 convention: NAME=value options as numbers where they are numbers, else strings.
   std::vector<Attribute> c;
-  c.push_back({"GADFLY_DIM", static_cast<long long>(config::kDim)});
-  c.push_back({"GADFLY_KERNEL", std::string(config::kKernelName)});
-  if (config::kDoublePrecision) c.push_back({"GADFLY_DOUBLE", std::string()});  // GADGET-4 flag
-  c.push_back({"GADFLY_CONFIG_NAME", std::string(config::kConfigName)});
-  c.push_back({"GADFLY_VERSION", std::string(config::kVersion)});
-  c.push_back({"GADFLY_GIT_HASH", std::string(config::kGitHash)});
-  c.push_back({"GADFLY_BUILD_TYPE", std::string(config::kBuildType)});
+  for (const auto& [name, value] : build_configuration()) {
+    char* end = nullptr;
+    const double x = std::strtod(value.c_str(), &end);
+    if (!value.empty() && end && *end == '\0')
+      c.push_back({name, x});
+    else
+      c.push_back({name, value});
+  }
   return c;
 }
 

@@ -17,6 +17,13 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A failure during the run that every rank detects together (after a collective step), e.g.
+/// smoothing lengths that do not converge; main prints it once and all ranks exit non-zero.
+class RunError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Print "Code termination on task=N, function f(), file F, line L: message" and abort all ranks.
 [[noreturn]] void fatal_error(const std::string& message, const char* function, const char* file,
                               int line);

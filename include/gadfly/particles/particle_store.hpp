@@ -24,6 +24,8 @@ class ParticleStore {
   std::vector<std::int8_t> type;      ///< GADGET type 0..5; gas (0) stored first
   std::vector<std::uint64_t> key;     ///< Peano-Hilbert key (domain decomposition)
   std::vector<float> cost;            ///< measured work of the last force/density evaluation
+  std::vector<std::int8_t> time_bin;  ///< power-of-two time bin (numerics.md 5.2)
+  std::vector<IntTime> ti_begin;      ///< integer time at which the current step began
   // --- gas only --------------------------------------------------------------------------
   std::vector<double> u;              ///< specific internal energy
   std::vector<double> hsml;           ///< kernel support radius H (GADGET "SmoothingLength")
@@ -45,7 +47,7 @@ class ParticleStore {
   /// Call f(column) for every all-particle column (each a std::vector<T>&).
   template <class F>
   void for_each_column(F&& f) {
-    f(pos); f(vel); f(mass); f(id); f(type); f(key); f(cost);
+    f(pos); f(vel); f(mass); f(id); f(type); f(key); f(cost); f(time_bin); f(ti_begin);
   }
   /// Call f(column) for every gas-only column.
   template <class F>

@@ -1,0 +1,89 @@
+/// @file simulation.hpp  The owning object of a run: particles, domain, outputs, logs, and one
+/// method per phase of a step (DESIGN.md section 1; GADGET-4's sim class is the model).
+///
+/// The timeline is split into segments that end at output times (and at TimeMax): every output
+/// is a sync point at which all particles are synchronised, so snapshots hold the particles
+/// exactly at the requested time. Within a segment the integer timeline of numerics.md 5.2 runs
+/// with power-of-two bins.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gadfly/core/box.hpp"
+#include "gadfly/core/run_settings.hpp"
+#include "gadfly/domain/decomposition.hpp"
+#include "gadfly/io/output_schedule.hpp"
+#include "gadfly/log/log_files.hpp"
+#include "gadfly/log/timers.hpp"
+#include "gadfly/mpi/communicator.hpp"
+#include "gadfly/params/parameters.hpp"
+#include "gadfly/particles/particle_store.hpp"
+#include "gadfly/time/timeline.hpp"
+
+namespace gadfly {
+
+/// A simulation from initial conditions to TimeMax.
+class Simulation {
+ public:
+  /// Take the checked parameters; nothing is read or written yet.
+  Simulation(const mpi::Communicator& comm, params::ParameterSet params, bool overwrite);
+  ~Simulation();
+
+  /// Read and check the ICs, then prepare OutputDir; throws InputError on all ranks for bad
+  /// input, before anything is written.
+  void read_initial_conditions();
+  /// Domain decomposition, first density loop, time bins and the snapshot at TimeBegin.
+  void begin_run();
+  /// The main loop (src/core/run.cpp), until TimeMax.
+  void run();
+
+ private:
+  // --- phases of a step (one call each in run()) ---------------------------------------
+  bool at_segment_end() const;
+  void close_segment();
+  IntTime find_next_sync_point() const;
+  void drift_to(IntTime ti);
+  void update_domain();
+  void compute_density();
+  void assign_time_steps();
+  void write_snapshot();
+  void log_step(IntTime ti_old);
+
+  // --- helpers ----------------------------------------------------------------------
+  void prepare_output_dir();
+  void start_segment(double t_begin);
+  std::vector<std::size_t> active_gas() const;
+  double current_time() const;
+
+  const mpi::Communicator& comm_;
+  params::ParameterSet params_;
+  RunSettings settings_;
+  DensitySettings density_settings_;
+  bool overwrite_;
+
+  Box box_;
+  particles::ParticleStore particles_;
+  domain::Decomposition decomposition_;
+  std::optional<io::OutputSchedule> schedule_;
+  std::unique_ptr<log::LogFiles> logs_;
+  log::Timers timers_;
+
+  // Segment of the timeline: [segment_begin_, segment_end_], ticks 0 .. kTimelineEnd.
+  double segment_begin_ = 0, segment_end_ = 0;
+  time::Timeline timeline_{0, 0};
+  IntTime ti_current_ = 0;
+  int next_output_ = 0;        ///< index in the schedule of the next snapshot
+  int snapshot_number_ = 0;    ///< NNN of the next snapshot file
+  double last_snapshot_time_ = -1e300;
+  bool wrote_any_snapshot_ = false;
+  long long step_ = 0;
+  bool has_smoothing_lengths_ = false;
+  double wall_start_ = 0;
+  double last_step_wall_ = 0;
+  double last_log_time_ = 0;
+};
+
+}  // namespace gadfly

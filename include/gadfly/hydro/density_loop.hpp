@@ -1,0 +1,245 @@
+/// @file density_loop.hpp  The density loop as a template over dimension and kernel, so the pair
+/// function inlines; density.cpp instantiates it for the build's configuration and the unit
+/// tests for every dimension and kernel.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "gadfly/core/error.hpp"
+#include "gadfly/hydro/density.hpp"
+#include "gadfly/hydro/h_solver.hpp"
+#include "gadfly/kernels/kernels.hpp"
+#include "gadfly/mpi/import_export.hpp"
+#include "gadfly/tree/octree.hpp"
+
+namespace gadfly::hydro {
+namespace detail {
+
+/// What a neighbour loop needs to know about the particle it serves.
+struct DensityQuery {
+  Vec3 pos;
+  Vec3 vel;
+  double radius;  // the trial H_i
+};
+
+/// Kernel sums of numerics.md 2.1 and 2.5 over the neighbours found on one rank.
+struct DensitySums {
+  double omega = 0;      // sum_j W_ij(H_i)
+  double domega_dh = 0;  // d omega / d H_i
+  double rho = 0;        // sum_j m_j W_ij(H_i)
+  double div = 0;        // sum_j dW/dr (x_ij . v_ij) / r_ij
+  Vec3 curl{0, 0, 0};    // sum_j dW/dr (v_ij x x_ij) / r_ij
+  double count = 0;      // neighbours inside H_i
+
+  void add(const DensitySums& o) {
+    omega += o.omega;
+    domega_dh += o.domega_dh;
+    rho += o.rho;
+    div += o.div;
+    for (int d = 0; d < 3; ++d) curl[d] += o.curl[d];
+    count += o.count;
+  }
+};
+
+/// Evaluate a query against the local tree (numerics.md 2.1, 2.5).
+template <int Dim, class Kernel>
+DensitySums density_sums(const tree::Octree<Dim>& tree, const particles::ParticleStore& p,
+                         const DensityQuery& q) {
+  DensitySums s;
+  const double H = q.radius;
+  const double inv_h = 1.0 / H;
+  const double norm = Kernel::kNorm * kernels::detail::ipow<Dim>(inv_h);  // C_D / H^D
+  const double norm_d = norm * inv_h;                                    // C_D / H^(D+1)
+  tree.for_each_gather(q.pos, H, [&](std::size_t j, const Vec3& dx, double r2) {
+    const double r = std::sqrt(r2);
+    const double u = r * inv_h;
+    double w, dw;
+    Kernel::eval(u, w, dw);
+    const double W = norm * w;
+    // dW/dH = -C_D/H^(D+1) [D w + q w'] (numerics.md 1.1)
+    const double dWdH = -norm_d * (Dim * w + u * dw);
+    s.omega += W;
+    s.domega_dh += dWdH;
+    s.rho += p.mass[j] * W;
+    s.count += 1;
+    if (r > 0) {
+      const double dWdr_over_r = norm_d * dw / r;
+      const Vec3& vj = p.vel[j];
+      const Vec3 vij{q.vel[0] - vj[0], q.vel[1] - vj[1], q.vel[2] - vj[2]};
+      s.div += dWdr_over_r * (dx[0] * vij[0] + dx[1] * vij[1] + dx[2] * vij[2]);
+      s.curl[0] += dWdr_over_r * (vij[1] * dx[2] - vij[2] * dx[1]);
+      s.curl[1] += dWdr_over_r * (vij[2] * dx[0] - vij[0] * dx[2]);
+      s.curl[2] += dWdr_over_r * (vij[0] * dx[1] - vij[1] * dx[0]);
+    }
+  });
+  return s;
+}
+
+/// Initial H from a coarse global grid of counts: rank-independent, so the iteration takes the
+/// same path on any number of ranks (numerics.md 2.2 item 1: any positive guess works).
+template <int Dim>
+void guess_smoothing_lengths(const mpi::Communicator& comm, particles::ParticleStore& p,
+                             const std::vector<std::size_t>& active, double n_target) {
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (std::size_t i = 0; i < p.n_gas(); ++i)
+    for (int d = 0; d < Dim; ++d) {
+      lo[d] = std::min(lo[d], p.pos[i][d]);
+      hi[d] = std::max(hi[d], p.pos[i][d]);
+    }
+  for (int d = 0; d < Dim; ++d) {
+    lo[d] = comm.min(lo[d]);
+    hi[d] = comm.max(hi[d]);
+  }
+  const long long n_total = comm.sum(static_cast<long long>(p.n_gas()));
+  // About n_target particles per cell on average, at most 32 cells per axis.
+  const double cells_wanted = std::max(1.0, static_cast<double>(n_total) / std::max(n_target, 1.0));
+  const int per_axis = std::clamp(static_cast<int>(std::pow(cells_wanted, 1.0 / Dim)), 1, 32);
+  std::size_t n_cells = 1;
+  for (int d = 0; d < Dim; ++d) n_cells *= per_axis;
+  Vec3 width{1, 1, 1};
+  double cell_volume = 1;
+  for (int d = 0; d < Dim; ++d) {
+    width[d] = std::max(hi[d] - lo[d], 1e-300) / per_axis;
+    cell_volume *= width[d];
+  }
+  auto cell_of = [&](const Vec3& x) {
+    std::size_t c = 0;
+    for (int d = Dim - 1; d >= 0; --d) {
+      int k = static_cast<int>((x[d] - lo[d]) / width[d]);
+      c = c * per_axis + static_cast<std::size_t>(std::clamp(k, 0, per_axis - 1));
+    }
+    return c;
+  };
+  std::vector<long long> counts(n_cells, 0);
+  for (std::size_t i = 0; i < p.n_gas(); ++i) ++counts[cell_of(p.pos[i])];
+  comm.allreduce(counts.data(), static_cast<int>(n_cells), mpi::Op::Sum);
+  const double vd = kernels::kUnitBallVolume<Dim>;
+  for (std::size_t i : active) {
+    const double n_local = std::max<double>(counts[cell_of(p.pos[i])], 1.0) / cell_volume;
+    p.hsml[i] = std::pow(n_target / (vd * n_local), 1.0 / Dim);
+  }
+}
+
+}  // namespace detail
+
+/// The density loop for dimension Dim and kernel Kernel (see density.hpp).
+template <int Dim, class Kernel>
+DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
+                                  particles::ParticleStore& p,
+                                  const std::vector<std::size_t>& active,
+                                  const DensityOptions& opts) {
+  using detail::DensityQuery;
+  using detail::DensitySums;
+  DensityStats stats;
+  stats.particles = comm.sum(static_cast<long long>(active.size()));
+  if (stats.particles == 0) return stats;
+
+  const std::size_t n_gas = p.n_gas();
+  tree::Octree<Dim> tree(p.pos.data(), n_gas, box);
+  const auto extents = mpi::DomainExtents::gather(
+      comm, std::vector<Vec3>(p.pos.begin(), p.pos.begin() + n_gas), nullptr, box);
+
+  if (opts.guess_hsml) detail::guess_smoothing_lengths<Dim>(comm, p, active, opts.des_num_ngb);
+
+  HSolverSettings hs;
+  hs.dim = Dim;
+  hs.target = opts.des_num_ngb;
+  hs.tolerance = opts.max_num_ngb_deviation;
+  hs.h_min = opts.min_hsml;
+  // The nearest-image search is complete up to half the shortest periodic side.
+  hs.h_max = tree.max_search_radius();
+  if (opts.max_hsml > 0 && (hs.h_max <= 0 || opts.max_hsml < hs.h_max)) hs.h_max = opts.max_hsml;
+  if (!std::isfinite(hs.h_max)) hs.h_max = 0;
+  hs.max_iterations = opts.max_iterations;
+
+  std::vector<HIterState> state(active.size());
+  std::vector<DensitySums> sums(active.size());
+  std::vector<std::size_t> todo(active.size());  // positions in `active` still iterating
+  for (std::size_t k = 0; k < active.size(); ++k) {
+    todo[k] = k;
+    if (hs.h_max > 0) p.hsml[active[k]] = std::min(p.hsml[active[k]], hs.h_max);
+    if (!(p.hsml[active[k]] > 0)) p.hsml[active[k]] = hs.h_max > 0 ? 0.5 * hs.h_max : 1.0;
+  }
+  std::vector<std::size_t> slot(n_gas, 0);  // particle index -> position in `active`
+  for (std::size_t k = 0; k < active.size(); ++k) slot[active[k]] = k;
+  std::vector<std::size_t> failed;
+  const double vd = kernels::kUnitBallVolume<Dim>;
+
+  while (comm.any(!todo.empty())) {
+    ++stats.iterations;
+    stats.evaluations += static_cast<long long>(todo.size());
+    std::vector<std::size_t> targets(todo.size());
+    for (std::size_t t = 0; t < todo.size(); ++t) {
+      targets[t] = active[todo[t]];
+      sums[todo[t]] = DensitySums{};
+    }
+    mpi::import_export<DensityQuery, DensitySums>(
+        comm, extents, box, targets,
+        [&](std::size_t i) { return DensityQuery{p.pos[i], p.vel[i], p.hsml[i]}; },
+        [&](const DensityQuery& q) { return detail::density_sums<Dim, Kernel>(tree, p, q); },
+        [&](std::size_t i, const DensitySums& r) {
+          sums[slot[i]].add(r);
+        },
+        /*symmetric=*/false);
+
+    std::vector<std::size_t> next;
+    for (std::size_t k : todo) {
+      const std::size_t i = active[k];
+      const DensitySums& s = sums[k];
+      double H = p.hsml[i];
+      const double n_eff = vd * std::pow(H, Dim) * s.omega;
+      // Grad-h factor of the number-density constraint (numerics.md 2.1); 1 if degenerate.
+      const double denom = 1.0 + H * s.domega_dh / (Dim * s.omega);
+      const double f_tilde = denom > 0.1 ? 1.0 / denom : 1.0;
+      const HStatus st = h_solver_step(hs, state[k], H, n_eff, f_tilde);
+      if (st == HStatus::Continue) {
+        p.hsml[i] = H;
+        next.push_back(k);
+        continue;
+      }
+      if (st == HStatus::Failed) failed.push_back(i);
+      if (state[k].at_limit) ++stats.at_limit;
+      p.num_ngb[i] = n_eff;
+      p.omega[i] = f_tilde;
+      p.rho[i] = s.rho;
+      p.div_v[i] = -f_tilde / s.omega * s.div;  // numerics.md 2.5
+      for (int d = 0; d < 3; ++d) p.curl_v[i][d] = f_tilde / s.omega * s.curl[d];
+      p.cost[i] = static_cast<float>(s.count);
+    }
+    todo.swap(next);
+  }
+  stats.at_limit = comm.sum(stats.at_limit);
+  stats.evaluations = comm.sum(stats.evaluations);
+
+  // Non-convergence: every rank learns the list and throws the same error.
+  struct Failure {
+    ParticleId id;
+    Vec3 pos;
+    double n_eff, H;
+  };
+  std::vector<Failure> mine;
+  for (std::size_t i : failed) mine.push_back({p.id[i], p.pos[i], p.num_ngb[i], p.hsml[i]});
+  const std::vector<Failure> all = comm.allgatherv(mine);
+  if (!all.empty()) {
+    std::string msg = "density loop: smoothing length of " + std::to_string(all.size()) +
+                      " particle(s) did not converge in " + std::to_string(opts.max_iterations) +
+                      " iterations (DesNumNgb " + std::to_string(opts.des_num_ngb) + " +- " +
+                      std::to_string(opts.max_num_ngb_deviation) + "):";
+    for (std::size_t k = 0; k < all.size() && k < 10; ++k) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "\n  ID %llu at (%.6g, %.6g, %.6g): N = %.4g with H = %.6g",
+                    static_cast<unsigned long long>(all[k].id), all[k].pos[0], all[k].pos[1],
+                    all[k].pos[2], all[k].n_eff, all[k].H);
+      msg += buf;
+    }
+    msg += "\n  check the ICs for overlapping particles, or raise MaxNumNgbDeviation";
+    throw RunError(msg);
+  }
+  return stats;
+}
+
+}  // namespace gadfly::hydro

@@ -1,0 +1,154 @@
+// Simulation: setup (ICs, output directory, logs) and the outputs. The main loop is in run.cpp,
+// the per-step phases in step_phases.cpp.
+#include "gadfly/core/simulation.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "gadfly/core/config_info.hpp"
+#include "gadfly/core/error.hpp"
+#include "gadfly/io/ic_reader.hpp"
+#include "gadfly/io/snapshot_writer.hpp"
+#include "gadfly/log/logger.hpp"
+
+namespace gadfly {
+namespace fs = std::filesystem;
+
+namespace {
+enum Phase { kDomain, kDensity, kDrift, kTimeline, kIo, kLogs, kNumPhases };
+
+// The used parameter values as /Parameters attributes (GADGET-4: one attribute per key).
+std::vector<io::Attribute> parameter_attributes(const params::ParameterSet& p) {
+  std::vector<io::Attribute> out;
+  for (const auto& u : p.used_values()) {
+    if (!u.has_value) continue;
+    switch (u.type) {
+      case params::ValueType::Int:
+      case params::ValueType::Bool: out.push_back({u.name, u.int_value}); break;
+      case params::ValueType::Double: out.push_back({u.name, u.double_value}); break;
+      case params::ValueType::String: out.push_back({u.name, u.text}); break;
+      case params::ValueType::DoubleList: out.push_back({u.name, u.doubles}); break;
+    }
+  }
+  return out;
+}
+}  // namespace
+
+Simulation::Simulation(const mpi::Communicator& comm, params::ParameterSet params, bool overwrite)
+    : comm_(comm),
+      params_(std::move(params)),
+      settings_(read_run_settings(params_)),
+      density_settings_(read_density_settings(params_)),
+      overwrite_(overwrite),
+      decomposition_(domain::DomainParams{0.1, settings_.domain_imbalance_tolerance - 1.0}),
+      timers_({"domain", "density", "drift", "timeline", "io", "logs"}) {
+  wall_start_ = log::wall_seconds();
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::read_initial_conditions() {
+  log::ScopedTimer t(timers_, kIo);
+  io::IcReadOptions opts;
+  if (settings_.box_size) opts.box_size = *settings_.box_size;
+  opts.dim = kDim;
+  io::IcData ic = io::read_initial_conditions(comm_, settings_.init_cond_file, opts, particles_);
+  box_ = ic.box;
+  has_smoothing_lengths_ = ic.has_smoothing_length;
+
+  // Checks that need both the parameters and the ICs: all ranks hold the same header.
+  std::optional<std::string> err;
+  const auto& n = ic.header.num_total;
+  if (ic.header.entropy_ics)
+    err = settings_.init_cond_file + ": Header/Flag_Entropy_ICs = 1 (InternalEnergy holds the "
+          "entropic function) is not supported yet: expected InternalEnergy as specific energy";
+  if (!err && settings_.output_list_on)
+    schedule_ = io::OutputSchedule::from_list(settings_.output_list_file, settings_.time_begin,
+                                              settings_.time_max);
+  else if (!err)
+    schedule_ = io::OutputSchedule::regular(settings_.time_first_snapshot,
+                                            settings_.time_bet_snapshot, settings_.time_begin,
+                                            settings_.time_max);
+  err = comm_.agree_on_error(err);
+  if (err) throw InputError(*err);
+
+  std::ostringstream s;
+  s << "READIC: " << ic.files.size() << " file(s), " << ic.header.flavour << " flavour; particles";
+  for (int t = 0; t < kNumTypes; ++t)
+    if (n[t]) s << " type " << t << ": " << n[t];
+  log::info(s.str());
+  if (ic.wrapped_count)
+    log::info("READIC: " + std::to_string(ic.wrapped_count) +
+              " particle(s) had coordinates outside the periodic box and were wrapped into it");
+  if (n[0] && !has_smoothing_lengths_)
+    log::info("READIC: no SmoothingLength in the ICs: initial guesses from the number density");
+  std::ostringstream b;
+  b << "READIC: box";
+  if (!box_.any_periodic())
+    b << " open (isolated)";
+  else
+    for (int d = 0; d < kDim; ++d) b << (d ? " x " : " ") << box_.len[d];
+  log::info(b.str());
+
+  prepare_output_dir();
+}
+
+void Simulation::prepare_output_dir() {
+  // Only now, with parameters and ICs checked, may anything be written.
+  std::optional<std::string> err;
+  const fs::path dir(settings_.output_dir);
+  if (comm_.is_root()) {
+    std::error_code ec;
+    if (fs::exists(dir / "restartfiles") && !overwrite_)
+      err = settings_.output_dir + ": holds restart files of an earlier run; starting from the "
+            "ICs would overwrite it: resume it, choose another OutputDir, or pass --overwrite";
+    else if (fs::exists(dir) && !fs::is_directory(dir))
+      err = settings_.output_dir + ": OutputDir exists and is not a directory";
+    else if (!fs::create_directories(dir, ec) && ec)
+      err = settings_.output_dir + ": cannot create OutputDir: " + ec.message();
+    if (!err) {
+      try {
+        params::write_used_values(params_, (dir / "parameters-usedvalues").string());
+      } catch (const std::exception& e) {
+        err = e.what();
+      }
+    }
+  }
+  err = comm_.agree_on_error(err);
+  if (err) throw InputError(*err);
+  logs_ = std::make_unique<log::LogFiles>(settings_.output_dir, comm_.is_root(), timers_);
+}
+
+void Simulation::write_snapshot() {
+  log::ScopedTimer t(timers_, kIo);
+  io::SnapshotSpec spec;
+  spec.output_dir = settings_.output_dir;
+  spec.base = settings_.snapshot_base;
+  spec.number = snapshot_number_;
+  spec.num_files = settings_.num_files_per_snapshot;
+  spec.max_concurrent_io = static_cast<int>(params_.get_int("MaxFilesWithConcurrentIO"));
+  spec.time = current_time();
+  spec.box = box_;
+  spec.units = settings_.units;
+  spec.omega0 = settings_.omega0;
+  spec.omega_lambda = settings_.omega_lambda;
+  spec.omega_baryon = settings_.omega_baryon;
+  spec.hubble_param = settings_.hubble_param;
+  spec.parameters = parameter_attributes(params_);
+  spec.config = io::build_config_attributes();
+  io::write_snapshot(comm_, spec, particles_);
+  log::info("SNAPSHOT: wrote " + io::snapshot_path(spec, 0) + " at time " +
+            std::to_string(spec.time));
+  ++snapshot_number_;
+  last_snapshot_time_ = spec.time;
+  wrote_any_snapshot_ = true;
+}
+
+double Simulation::current_time() const {
+  // At a segment end the time is the output time itself, not a sum of rounded steps.
+  if (ti_current_ == time::kTimelineEnd) return segment_end_;
+  return timeline_.time_of(ti_current_);
+}
+
+}  // namespace gadfly
