@@ -1,0 +1,247 @@
+/// @file octree.hpp  Octree (2^Dim children: binary tree in 1D, quadtree in 2D) over particle
+/// positions, with tight node bounding boxes, hmax and mass moments, and gather / symmetric
+/// neighbour searches with nearest-image periodic wrap (DESIGN.md 7).
+///
+/// Layout. Build sorts the particles by Morton key of a cube enclosing them (kKeyBits bits per
+/// axis) and splits key ranges top-down; a node whose particles all share the next key digit is
+/// not created (no single-child chains), so a node's `depth` is the level of the smallest cell
+/// holding all its particles. Nodes live in one flat vector in depth-first pre-order: an internal
+/// node's first child is the next node, `next` skips the whole subtree, so a walk is a loop with
+/// no stack. A leaf holds at most leaf_size particles unless they all share one finest-level
+/// cell (duplicates), in which case it holds them all. The default, 32, gives leaves of ~15
+/// particles on average in 3D (a split shares a range among up to 8 children); it was the
+/// fastest of 8/16/32/64 for 32-295 neighbours (test_tree prints a timing). Particles of a node are
+/// the contiguous range [begin, end) of the tree order, order()[k] being the caller's index of the
+/// k-th one.
+///
+/// Indices. Callbacks receive j as the caller's index (into the arrays given to build(), H and m
+/// arrays alike). A caller that has permuted its arrays into tree order with order() calls
+/// mark_reordered(); from then on j (and the H, m arrays) are tree-order indices.
+///
+/// Sign convention. Callbacks receive dx = x - x_j wrapped to the nearest image, i.e.
+/// x_ij = x_i - x_j of numerics.md 0.2 with i the query; components >= Dim are zero.
+///
+/// Periodic boxes. Only the nearest image is searched, which is complete while every search
+/// radius is at most half the box length of each periodic axis (max_search_radius()); searches
+/// assert it and update_hmax() aborts if some H exceeds it. Positions and query points on
+/// periodic axes must lie within L/4 of the box (build() and refit() abort otherwise). Queries
+/// whose sphere cannot reach a periodic image (most of them) run a walk without wrapping.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "gadfly/core/types.hpp"
+#include "gadfly/tree/geometry.hpp"
+
+namespace gadfly::tree {
+
+template <int Dim>
+class Octree {
+  static_assert(Dim >= 1 && Dim <= 3, "Dim must be 1, 2 or 3");
+
+ public:
+  static constexpr int kChildren = 1 << Dim;
+  /// Morton key bits per axis (63, 31, 21 for Dim 1, 2, 3); also the maximum node depth.
+  static constexpr int kKeyBits = Dim == 1 ? 63 : Dim == 2 ? 31 : 21;
+  static constexpr int kDefaultLeafSize = 32;
+
+  /// One node; all geometry in the caller's (unwrapped) coordinates.
+  struct Node {
+    Vec3 lo{};                 ///< tight bounding box of the node's particles: minimum
+    Vec3 hi{};                 ///< tight bounding box of the node's particles: maximum
+    Vec3 center{};             ///< geometric centre of the node's cubic cell
+    double side = 0.0;         ///< side length of the node's cubic cell
+    double hmax = 0.0;         ///< largest H of the node's particles (update_hmax)
+    double mass = 0.0;         ///< total mass (update_mass)
+    Vec3 com{};                ///< centre of mass (update_mass); bounding-box centre if mass is 0
+    std::uint32_t begin = 0;   ///< first particle (tree order)
+    std::uint32_t end = 0;     ///< one past the last particle (tree order)
+    std::int32_t parent = -1;  ///< parent node, -1 for the root
+    std::int32_t next = 0;     ///< node after this subtree in pre-order (num_nodes() at the end)
+    std::int32_t depth = 0;    ///< cell level; the root cube is level 0, side = root side/2^depth
+    bool leaf = true;          ///< no children; internal nodes' first child is this index + 1
+  };
+
+  Octree() = default;
+  /// Build over n positions (see build()).
+  Octree(const Vec3* pos, std::size_t n, const Box& box, int leaf_size = kDefaultLeafSize) {
+    build(pos, n, box, leaf_size);
+  }
+
+  /// Build the tree over pos[0..n) in box: O(N log N), no recursion. Resets hmax and masses.
+  /// Positions on periodic axes must lie within L/4 of the box (aborts otherwise).
+  void build(const Vec3* pos, std::size_t n, const Box& box, int leaf_size = kDefaultLeafSize);
+  /// Refresh positions (same particles, same caller indexing) and bounding boxes, keeping the
+  /// topology: for small drifts between rebuilds. Cell centres and sides are not changed.
+  void refit(const Vec3* pos);
+  /// Set particle support radii H[j] and node hmax (after the density loop; no rebuild).
+  void update_hmax(const double* H);
+  /// Set node masses and centres of mass from particle masses m[j].
+  void update_mass(const double* m);
+  /// The caller has permuted its arrays with order(): from now on indices are tree order.
+  void mark_reordered();
+
+  /// Call f(j, dx, r2) for every particle j with r = |x - x_j| < H (nearest image, j at r = 0
+  /// included); dx = x - x_j (numerics.md 0.2 x_ij with i the query), r2 = |dx|^2.
+  template <class F>
+  void for_each_gather(const Vec3& x, double H, F&& f) const;
+  /// Call f(j, dx, r2) for every j with r < max(H, H_j), H_j from update_hmax(); as gather.
+  template <class F>
+  void for_each_symmetric(const Vec3& x, double H, F&& f) const;
+  /// Number of particles within H of x (gather).
+  std::size_t count_gather(const Vec3& x, double H) const {
+    std::size_t c = 0;
+    for_each_gather(x, H, [&c](std::size_t, const Vec3&, double) { ++c; });
+    return c;
+  }
+
+  /// Tree order: order()[k] is the caller's index of the k-th particle in tree order.
+  const std::vector<std::size_t>& order() const { return order_; }
+  /// Number of particles.
+  std::size_t size() const { return order_.size(); }
+  /// Number of nodes (0 for an empty tree; node 0 is the root otherwise).
+  std::size_t num_nodes() const { return nodes_.size(); }
+  /// Node i.
+  const Node& node(std::size_t i) const { return nodes_[i]; }
+  /// All nodes in pre-order.
+  const std::vector<Node>& nodes() const { return nodes_; }
+  /// Call f(c) for each child index c of node i (none for a leaf).
+  template <class F>
+  void for_each_child(std::size_t i, F&& f) const {
+    if (nodes_[i].leaf) return;
+    for (std::int32_t c = std::int32_t(i) + 1; c < nodes_[i].next; c = nodes_[c].next) f(c);
+  }
+  /// The box given to build().
+  const Box& box() const { return box_; }
+  /// Largest search radius the nearest-image search supports (max_search_radius<Dim>(box)).
+  double max_search_radius() const { return max_radius_; }
+  /// Maximum leaf occupancy requested at build (duplicates may exceed it).
+  int leaf_size() const { return leaf_size_; }
+  /// Whether update_hmax() has been called since the last build.
+  bool has_hmax() const { return !h_.empty() || order_.empty(); }
+
+ private:
+  using Point = std::array<double, Dim>;
+  /// The part of a node the searches read, packed: bounding-box centre and half-widths (widened
+  /// by a rounding margin so pruning never drops a particle the exact test would keep).
+  struct SearchNode {
+    Point c;
+    Point h;
+    double hmax;
+    std::int32_t next;
+    std::int32_t leaf;
+    std::uint32_t begin;
+    std::uint32_t end;
+  };
+
+  /// Nearest image of separation component d on axis a (compiled out for open boxes).
+  template <bool kPeriodic>
+  double wrap(double d, int a) const {
+    if constexpr (kPeriodic) return wrap_.wrap(d, a);
+    return d;
+  }
+  /// Whether a sphere of radius R about x reaches a periodic image of the particles; if not,
+  /// direct separations are the nearest images for every pair closer than R.
+  bool needs_wrap(const Vec3& x, double R) const {
+    if (!any_periodic_) return false;
+    for (int a = 0; a < Dim; ++a)
+      if (x[a] - R < image_lo_[a] || x[a] + R > image_hi_[a]) return true;
+    return false;
+  }
+  /// The search loop shared by gather (kSymmetric false) and symmetric searches.
+  template <bool kPeriodic, bool kSymmetric, class F>
+  void walk(const Vec3& x, double H, F& f) const;
+
+  void compute_boxes();
+  void check_wrapped(const Point& lo, const Point& hi) const;
+  void sync_search_nodes();
+
+  Box box_{};
+  PeriodicWrap wrap_{};
+  bool any_periodic_ = false;  // some axis < Dim is periodic
+  Point image_lo_{};           // per axis: highest coordinate of the left periodic image
+  Point image_hi_{};           // per axis: lowest coordinate of the right periodic image
+  double max_radius_ = HUGE_VAL;
+  int leaf_size_ = kDefaultLeafSize;
+  std::vector<std::size_t> order_;  // tree order -> caller index
+  std::vector<Point> pos_;          // positions in tree order
+  std::vector<double> h_;           // H in tree order (after update_hmax)
+  std::vector<Node> nodes_;
+  std::vector<SearchNode> snodes_;
+};
+
+template <int Dim>
+template <class F>
+void Octree<Dim>::for_each_gather(const Vec3& x, double H, F&& f) const {
+  assert(H <= max_radius_ && "search radius exceeds half a periodic box side");
+  if (needs_wrap(x, H))
+    walk<true, false>(x, H, f);
+  else
+    walk<false, false>(x, H, f);
+}
+
+template <int Dim>
+template <class F>
+void Octree<Dim>::for_each_symmetric(const Vec3& x, double H, F&& f) const {
+  assert(H <= max_radius_ && "search radius exceeds half a periodic box side");
+  assert(has_hmax() && "for_each_symmetric needs update_hmax()");
+  const double reach = snodes_.empty() ? H : std::max(H, snodes_[0].hmax);
+  if (needs_wrap(x, reach))
+    walk<true, true>(x, H, f);
+  else
+    walk<false, true>(x, H, f);
+}
+
+// Pre-order walk with skip pointers (kPeriodic false: the query does not reach any periodic
+// image, needs_wrap(), so separations need no wrap): a node out of reach (nearest image of its box
+// at distance
+// >= H, and >= its hmax for the symmetric search) is skipped with `next`; an internal node in
+// reach descends to its first child (the next index); a leaf tests each particle. The boxes'
+// rounding margin keeps the pruning conservative, so the sets match brute force exactly.
+template <int Dim>
+template <bool kPeriodic, bool kSymmetric, class F>
+void Octree<Dim>::walk(const Vec3& x, double H, F& f) const {
+  const double H2 = H * H;
+  const std::int32_t n_nodes = std::int32_t(snodes_.size());
+  Vec3 dx{0.0, 0.0, 0.0};
+  const Vec3& cdx = dx;
+  for (std::int32_t i = 0; i < n_nodes;) {
+    const SearchNode& nd = snodes_[i];
+    double d2 = 0.0;
+    for (int a = 0; a < Dim; ++a) {
+      const double g = std::fabs(wrap<kPeriodic>(x[a] - nd.c[a], a)) - nd.h[a];
+      d2 += g > 0.0 ? g * g : 0.0;
+    }
+    const bool out = kSymmetric ? d2 >= H2 && d2 >= nd.hmax * nd.hmax : d2 >= H2;
+    if (out) {
+      i = nd.next;
+      continue;
+    }
+    if (!nd.leaf) {
+      ++i;
+      continue;
+    }
+    for (std::uint32_t k = nd.begin; k < nd.end; ++k) {
+      double r2 = 0.0;
+      for (int a = 0; a < Dim; ++a) {
+        dx[a] = wrap<kPeriodic>(x[a] - pos_[k][a], a);
+        r2 += dx[a] * dx[a];
+      }
+      const bool in = kSymmetric ? r2 < H2 || r2 < h_[k] * h_[k] : r2 < H2;
+      if (in) f(order_[k], cdx, r2);
+    }
+    i = nd.next;
+  }
+}
+
+extern template class Octree<1>;
+extern template class Octree<2>;
+extern template class Octree<3>;
+
+}  // namespace gadfly::tree

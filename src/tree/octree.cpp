@@ -1,0 +1,341 @@
+/// @file octree.cpp  Octree build (Morton sort + top-down range splitting) and bottom-up passes
+/// for bounding boxes, hmax and mass moments; explicit instantiations for Dim = 1, 2, 3.
+#include "gadfly/tree/octree.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <numeric>
+#include <string>
+
+#include "gadfly/core/error.hpp"
+
+namespace gadfly::tree {
+
+namespace {
+
+// Spread the low 21 bits of x so that bit b moves to bit 3b.
+inline std::uint64_t spread3(std::uint64_t x) {
+  x &= 0x1fffffULL;
+  x = (x | x << 32) & 0x1f00000000ffffULL;
+  x = (x | x << 16) & 0x1f0000ff0000ffULL;
+  x = (x | x << 8) & 0x100f00f00f00f00fULL;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
+}
+// Inverse of spread3.
+inline std::uint64_t compact3(std::uint64_t x) {
+  x &= 0x1249249249249249ULL;
+  x = (x | x >> 2) & 0x10c30c30c30c30c3ULL;
+  x = (x | x >> 4) & 0x100f00f00f00f00fULL;
+  x = (x | x >> 8) & 0x1f0000ff0000ffULL;
+  x = (x | x >> 16) & 0x1f00000000ffffULL;
+  x = (x | x >> 32) & 0x1fffffULL;
+  return x;
+}
+// Spread the low 32 bits of x so that bit b moves to bit 2b.
+inline std::uint64_t spread2(std::uint64_t x) {
+  x &= 0xffffffffULL;
+  x = (x | x << 16) & 0x0000ffff0000ffffULL;
+  x = (x | x << 8) & 0x00ff00ff00ff00ffULL;
+  x = (x | x << 4) & 0x0f0f0f0f0f0f0f0fULL;
+  x = (x | x << 2) & 0x3333333333333333ULL;
+  x = (x | x << 1) & 0x5555555555555555ULL;
+  return x;
+}
+// Inverse of spread2.
+inline std::uint64_t compact2(std::uint64_t x) {
+  x &= 0x5555555555555555ULL;
+  x = (x | x >> 1) & 0x3333333333333333ULL;
+  x = (x | x >> 2) & 0x0f0f0f0f0f0f0f0fULL;
+  x = (x | x >> 4) & 0x00ff00ff00ff00ffULL;
+  x = (x | x >> 8) & 0x0000ffff0000ffffULL;
+  x = (x | x >> 16) & 0x00000000ffffffffULL;
+  return x;
+}
+
+// Morton key: bit b of axis a goes to key bit Dim*b + a.
+template <int Dim>
+inline std::uint64_t morton_key(const std::array<std::uint64_t, Dim>& u) {
+  if constexpr (Dim == 1) return u[0];
+  if constexpr (Dim == 2) return spread2(u[0]) | spread2(u[1]) << 1;
+  if constexpr (Dim == 3) return spread3(u[0]) | spread3(u[1]) << 1 | spread3(u[2]) << 2;
+}
+// Integer coordinate of axis a from a Morton key.
+template <int Dim>
+inline std::uint64_t morton_coord(std::uint64_t key, int a) {
+  if constexpr (Dim == 1) return key;
+  if constexpr (Dim == 2) return compact2(key >> a);
+  if constexpr (Dim == 3) return compact3(key >> a);
+}
+
+inline int highest_bit(std::uint64_t x) {
+  return 63 - __builtin_clzll(x);
+}
+
+}  // namespace
+
+template <int Dim>
+void Octree<Dim>::build(const Vec3* pos, std::size_t n, const Box& box, int leaf_size) {
+  constexpr int B = kKeyBits;
+  if (n >= std::size_t(std::numeric_limits<std::uint32_t>::max()))
+    GADFLY_FATAL("Octree: too many particles for 32-bit node ranges");
+  box_ = box;
+  wrap_ = PeriodicWrap(box);
+  max_radius_ = tree::max_search_radius<Dim>(box);
+  any_periodic_ = false;
+  for (int a = 0; a < Dim; ++a) any_periodic_ = any_periodic_ || box.periodic[a];
+  leaf_size_ = std::max(1, leaf_size);
+  nodes_.clear();
+  snodes_.clear();
+  h_.clear();
+  order_.resize(n);
+  pos_.resize(n);
+  if (n == 0) return;
+
+  // Root cube: origin at the particles' minimum, side slightly above their largest extent.
+  Point lo, hi;
+  lo.fill(HUGE_VAL);
+  hi.fill(-HUGE_VAL);
+  for (std::size_t j = 0; j < n; ++j)
+    for (int a = 0; a < Dim; ++a) {
+      lo[a] = std::min(lo[a], pos[j][a]);
+      hi[a] = std::max(hi[a], pos[j][a]);
+    }
+  check_wrapped(lo, hi);
+  double extent = 0.0;
+  for (int a = 0; a < Dim; ++a) extent = std::max(extent, hi[a] - lo[a]);
+  const double side = extent > 0.0 ? extent * (1.0 + 1e-9) : 1.0;
+  const double cells = std::ldexp(1.0, B);  // 2^B cells per axis at the finest level
+  const double scale = cells / side;
+  const std::uint64_t max_coord = (std::uint64_t(1) << B) - 1;
+
+  // Sort by (key, caller index): deterministic tree order.
+  struct Keyed {
+    std::uint64_t key;
+    std::size_t index;
+  };
+  std::vector<Keyed> keyed(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    std::array<std::uint64_t, Dim> u;
+    for (int a = 0; a < Dim; ++a) {
+      const double c = (pos[j][a] - lo[a]) * scale;
+      u[a] = c <= 0.0 ? 0 : std::min(max_coord, std::uint64_t(c));
+    }
+    keyed[j] = {morton_key<Dim>(u), j};
+  }
+  std::sort(keyed.begin(), keyed.end(), [](const Keyed& x, const Keyed& y) {
+    return x.key < y.key || (x.key == y.key && x.index < y.index);
+  });
+  std::vector<std::uint64_t> keys(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    keys[k] = keyed[k].key;
+    order_[k] = keyed[k].index;
+    for (int a = 0; a < Dim; ++a) pos_[k][a] = pos[keyed[k].index][a];
+  }
+  keyed.clear();
+  keyed.shrink_to_fit();
+
+  // Top-down splitting of key ranges with an explicit stack; children are pushed in reverse so
+  // nodes come out in depth-first pre-order. A range's level is the first key digit where its
+  // first and last keys differ (all keys between share the digits above).
+  struct Pending {
+    std::uint32_t begin, end;
+    std::int32_t parent;
+  };
+  std::vector<Pending> stack;
+  stack.reserve(std::size_t(kChildren) * (B + 1));
+  stack.push_back({0, std::uint32_t(n), -1});
+  nodes_.reserve(2 * n / std::size_t(leaf_size_) + 8);
+  while (!stack.empty()) {
+    const Pending p = stack.back();
+    stack.pop_back();
+    const std::int32_t idx = std::int32_t(nodes_.size());
+    const std::uint64_t diff = keys[p.begin] ^ keys[p.end - 1];
+    const int level = diff ? B - 1 - highest_bit(diff) / Dim : B;
+
+    Node nd;
+    nd.begin = p.begin;
+    nd.end = p.end;
+    nd.parent = p.parent;
+    nd.depth = level;
+    nd.side = side / std::ldexp(1.0, level);
+    for (int a = 0; a < Dim; ++a) {
+      const std::uint64_t ix = level == 0 ? 0 : morton_coord<Dim>(keys[p.begin], a) >> (B - level);
+      nd.center[a] = lo[a] + (double(ix) + 0.5) * nd.side;
+    }
+    nd.leaf = diff == 0 || p.end - p.begin <= std::uint32_t(leaf_size_);
+    nodes_.push_back(nd);
+    if (nd.leaf) continue;
+
+    // Child boundaries by binary search on the digit at this level.
+    const int shift = (B - 1 - level) * Dim;
+    auto digit = [&](std::uint64_t key) { return int(key >> shift) & (kChildren - 1); };
+    std::array<std::uint32_t, kChildren + 1> bound;
+    bound[0] = p.begin;
+    bound[kChildren] = p.end;
+    for (int c = 1; c < kChildren; ++c) {
+      bound[c] =
+          std::uint32_t(std::partition_point(keys.begin() + bound[c - 1], keys.begin() + p.end,
+                                             [&](std::uint64_t key) { return digit(key) < c; }) -
+                        keys.begin());
+    }
+    for (int c = kChildren - 1; c >= 0; --c)
+      if (bound[c + 1] > bound[c]) stack.push_back({bound[c], bound[c + 1], idx});
+  }
+
+  // Skip pointers from subtree sizes (children follow their parent in pre-order).
+  const std::size_t nn = nodes_.size();
+  std::vector<std::int32_t> subtree(nn, 1);
+  for (std::size_t i = nn - 1; i > 0; --i) subtree[nodes_[i].parent] += subtree[i];
+  for (std::size_t i = 0; i < nn; ++i) nodes_[i].next = std::int32_t(i) + subtree[i];
+
+  snodes_.resize(nn);
+  compute_boxes();
+  for (Node& nd : nodes_)
+    for (int a = 0; a < Dim; ++a) nd.com[a] = 0.5 * (nd.lo[a] + nd.hi[a]);
+}
+
+template <int Dim>
+void Octree<Dim>::compute_boxes() {
+  const std::size_t nn = nodes_.size();
+  for (std::size_t i = 0; i < nn; ++i) {
+    Node& nd = nodes_[i];
+    nd.lo = {0.0, 0.0, 0.0};
+    nd.hi = {0.0, 0.0, 0.0};
+    for (int a = 0; a < Dim; ++a) {
+      nd.lo[a] = HUGE_VAL;
+      nd.hi[a] = -HUGE_VAL;
+    }
+    if (!nd.leaf) continue;
+    for (std::uint32_t k = nd.begin; k < nd.end; ++k)
+      for (int a = 0; a < Dim; ++a) {
+        nd.lo[a] = std::min(nd.lo[a], pos_[k][a]);
+        nd.hi[a] = std::max(nd.hi[a], pos_[k][a]);
+      }
+  }
+  // Reverse pre-order visits every child before its parent.
+  for (std::size_t i = nn - 1; i > 0; --i) {
+    Node& parent = nodes_[nodes_[i].parent];
+    for (int a = 0; a < Dim; ++a) {
+      parent.lo[a] = std::min(parent.lo[a], nodes_[i].lo[a]);
+      parent.hi[a] = std::max(parent.hi[a], nodes_[i].hi[a]);
+    }
+  }
+  sync_search_nodes();
+}
+
+template <int Dim>
+void Octree<Dim>::sync_search_nodes() {
+  if (nodes_.empty()) return;
+  // Rounding margin: the box test computes |wrap(x - c)| - h with a few roundings of size
+  // ~ulp(coordinate scale); widening h by 1e-12 of that scale keeps pruning conservative.
+  Point margin;
+  for (int a = 0; a < Dim; ++a) {
+    const double scale =
+        std::max(std::fabs(nodes_[0].lo[a]), std::fabs(nodes_[0].hi[a])) + wrap_.L[a];
+    margin[a] = 1e-12 * scale + std::numeric_limits<double>::min();
+  }
+  // Periodic images of the particles' extent, shrunk by the margin (needs_wrap stays
+  // conservative); open axes never reach an image.
+  for (int a = 0; a < Dim; ++a) {
+    image_lo_[a] = box_.periodic[a] ? nodes_[0].hi[a] - wrap_.L[a] + margin[a] : -HUGE_VAL;
+    image_hi_[a] = box_.periodic[a] ? nodes_[0].lo[a] + wrap_.L[a] - margin[a] : HUGE_VAL;
+  }
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const Node& nd = nodes_[i];
+    SearchNode& s = snodes_[i];
+    for (int a = 0; a < Dim; ++a) {
+      s.c[a] = 0.5 * (nd.lo[a] + nd.hi[a]);
+      s.h[a] = 0.5 * (nd.hi[a] - nd.lo[a]) + margin[a];
+    }
+    s.hmax = nd.hmax;
+    s.next = nd.next;
+    s.leaf = nd.leaf ? 1 : 0;
+    s.begin = nd.begin;
+    s.end = nd.end;
+  }
+}
+
+template <int Dim>
+void Octree<Dim>::refit(const Vec3* pos) {
+  for (std::size_t k = 0; k < order_.size(); ++k)
+    for (int a = 0; a < Dim; ++a) pos_[k][a] = pos[order_[k]][a];
+  if (nodes_.empty()) return;
+  compute_boxes();
+  Point lo, hi;
+  for (int a = 0; a < Dim; ++a) lo[a] = nodes_[0].lo[a], hi[a] = nodes_[0].hi[a];
+  check_wrapped(lo, hi);
+}
+
+template <int Dim>
+void Octree<Dim>::check_wrapped(const Point& lo, const Point& hi) const {
+  // wrap_component needs |x_i - x_j| < 3L/2: positions within L/4 of the box.
+  for (int a = 0; a < Dim; ++a) {
+    if (!box_.periodic[a]) continue;
+    const double L = box_.len[a];
+    if (!(L > 0.0) || lo[a] < box_.lo[a] - 0.25 * L || hi[a] > box_.lo[a] + 1.25 * L)
+      GADFLY_FATAL("Octree: positions on periodic axis " + std::to_string(a) + " span [" +
+                   std::to_string(lo[a]) + ", " + std::to_string(hi[a]) +
+                   "], more than L/4 outside the box; wrap them into the box first");
+  }
+}
+
+template <int Dim>
+void Octree<Dim>::update_hmax(const double* H) {
+  const std::size_t n = order_.size();
+  h_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) h_[k] = H[order_[k]];
+  const std::size_t nn = nodes_.size();
+  if (nn == 0) return;
+  for (Node& nd : nodes_) {
+    nd.hmax = 0.0;
+    if (nd.leaf)
+      for (std::uint32_t k = nd.begin; k < nd.end; ++k) nd.hmax = std::max(nd.hmax, h_[k]);
+  }
+  for (std::size_t i = nn - 1; i > 0; --i) {
+    double& parent = nodes_[nodes_[i].parent].hmax;
+    parent = std::max(parent, nodes_[i].hmax);
+  }
+  if (nodes_[0].hmax > max_radius_)
+    GADFLY_FATAL("Octree: support radius H = " + std::to_string(nodes_[0].hmax) +
+                 " exceeds half a periodic box side (" + std::to_string(max_radius_) +
+                 "); the nearest-image search would miss neighbours");
+  for (std::size_t i = 0; i < nn; ++i) snodes_[i].hmax = nodes_[i].hmax;
+}
+
+template <int Dim>
+void Octree<Dim>::update_mass(const double* m) {
+  const std::size_t nn = nodes_.size();
+  if (nn == 0) return;
+  // Accumulate M and sum m x (in com), then divide.
+  for (Node& nd : nodes_) {
+    nd.mass = 0.0;
+    nd.com = {0.0, 0.0, 0.0};
+    if (!nd.leaf) continue;
+    for (std::uint32_t k = nd.begin; k < nd.end; ++k) {
+      const double mk = m[order_[k]];
+      nd.mass += mk;
+      for (int a = 0; a < Dim; ++a) nd.com[a] += mk * pos_[k][a];
+    }
+  }
+  for (std::size_t i = nn - 1; i > 0; --i) {
+    Node& parent = nodes_[nodes_[i].parent];
+    parent.mass += nodes_[i].mass;
+    for (int a = 0; a < Dim; ++a) parent.com[a] += nodes_[i].com[a];
+  }
+  for (Node& nd : nodes_)
+    for (int a = 0; a < Dim; ++a)
+      nd.com[a] = nd.mass > 0.0 ? nd.com[a] / nd.mass : 0.5 * (nd.lo[a] + nd.hi[a]);
+}
+
+template <int Dim>
+void Octree<Dim>::mark_reordered() {
+  std::iota(order_.begin(), order_.end(), std::size_t(0));
+}
+
+template class Octree<1>;
+template class Octree<2>;
+template class Octree<3>;
+
+}  // namespace gadfly::tree
