@@ -64,9 +64,7 @@ double box_volume(const Box& box) {
 template <int Dim>
 void wrap_into_box(Vec3& x, const Box& box) {
   for (int a = 0; a < Dim; ++a)
-    if (box.periodic[a])
-      x[a] = box.lo[a] + box.len[a] * (x[a] - box.lo[a]) / box.len[a] -
-             box.len[a] * std::floor((x[a] - box.lo[a]) / box.len[a]);
+    if (box.periodic[a]) x[a] -= box.len[a] * std::floor((x[a] - box.lo[a]) / box.len[a]);
 }
 
 struct Cloud {
