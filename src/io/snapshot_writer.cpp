@@ -306,8 +306,13 @@ std::vector<Attribute> build_config_attributes() {
   std::vector<Attribute> c;
   for (const auto& [name, value] : build_configuration()) {
     char* end = nullptr;
+    const long long n = std::strtoll(value.c_str(), &end, 10);
+    if (!value.empty() && *end == '\0') {
+      c.push_back({name, n});
+      continue;
+    }
     const double x = std::strtod(value.c_str(), &end);
-    if (!value.empty() && end && *end == '\0')
+    if (!value.empty() && *end == '\0')
       c.push_back({name, x});
     else
       c.push_back({name, value});

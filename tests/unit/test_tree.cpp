@@ -29,6 +29,7 @@ enum class BoxKind { kOpen, kPeriodicCube, kPeriodicSlab, kPeriodicTube };
 template <int Dim>
 Box make_box(BoxKind kind) {
   Box box;
+  box.len = {1.0, 1.0, 1.0};  // unit sides unless the case says otherwise
   switch (kind) {
     case BoxKind::kOpen:
       box.lo = {-1.5, 2.0, 0.25};

@@ -10,16 +10,13 @@
 #include <array>
 #include <cmath>
 
+#include "gadfly/core/box.hpp"
 #include "gadfly/core/types.hpp"
 
 namespace gadfly::tree {
 
-/// The simulation volume: origin lo, side lengths len, and which axes are periodic.
-struct Box {
-  Vec3 lo{0.0, 0.0, 0.0};
-  Vec3 len{1.0, 1.0, 1.0};
-  std::array<bool, 3> periodic{false, false, false};
-};
+/// The simulation volume (core/box.hpp), shared with the rest of the code.
+using Box = gadfly::Box;
 
 /// Wrap one separation component d to its nearest image on an axis of length L (half_L = L/2):
 /// the result lies in [-L/2, L/2] provided |d| < 3L/2, which holds when both points lie within
