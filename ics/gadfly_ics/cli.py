@@ -100,6 +100,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ptype", type=int, choices=range(6), default=0,
                    help="particle type (default 0 = gas)")
     p.add_argument("--seed", type=int, default=42, help="random seed (default 42)")
+    p.add_argument("--method", choices=["random", "lattice"], default="random",
+                   help="random: Poisson sampling; lattice: radially stretched lattice, "
+                        "free of the kernel self-contribution bias (default random)")
     _common(p, "plummer")
 
     p = sub.add_parser("sod", help="Sod shock tube, 1D or 3D, equal masses (numerics.md 8.1)")
@@ -161,7 +164,7 @@ def make(args: argparse.Namespace) -> ICs:
     if c == "plummer":
         return plummer_ics(npart=args.npart, a=args.a, mass=args.mass, box=args.box,
                            rmax=args.rmax, u=args.u, sigma_v=args.sigma_v, ptype=args.ptype,
-                           seed=args.seed)
+                           seed=args.seed, method=args.method)
     if c == "sod":
         return sod_ics(dim=args.dim, n_dense=args.n_dense, width=args.width, npart=args.npart,
                        gamma=args.gamma, p_r=args.pr, mach=args.mach, rho_l=args.rho_l,

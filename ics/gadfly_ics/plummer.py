@@ -50,9 +50,32 @@ def isotropic_directions(n: int, rng: np.random.Generator) -> np.ndarray:
     return np.stack([sin_t * np.cos(phi), sin_t * np.sin(phi), cos_t], axis=1)
 
 
+def stretched_lattice_positions(npart: int, a: float, rmax: Optional[float]) -> np.ndarray:
+    """Radially stretched cubic lattice following the Plummer mass profile, (n, 3) about 0.
+
+    Lattice points inside a unit sphere are ranked by radius; the k-th gets the enclosed mass
+    fraction X_k = (k + 1/2)/n X_max and moves along its direction to r = a/sqrt(X_k^(-2/3) - 1).
+    The local order of the lattice survives the map, so kernel density estimates carry none
+    of the self-contribution bias of Poisson sampling (about +50% with 32 neighbours in 3D).
+    The particle number is the lattice count inside the sphere, close to ``npart``.
+    """
+    spacing = (4.0 * math.pi / 3.0 / npart) ** (1.0 / 3.0)
+    k = int(math.ceil(1.0 / spacing)) + 1
+    g = (np.arange(-k, k + 1) + 0.5) * spacing
+    pts = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
+    s = np.sqrt((pts ** 2).sum(axis=1))
+    pts, s = pts[s < 1.0], s[s < 1.0]
+    order = np.argsort(s, kind="stable")
+    pts, s = pts[order], s[order]
+    xmax = 1.0 if rmax is None else float(plummer_enclosed_mass(rmax, 1.0, a))
+    x = (np.arange(len(s)) + 0.5) / len(s) * xmax
+    r = a / np.sqrt(x ** (-2.0 / 3.0) - 1.0)
+    return pts / s[:, None] * r[:, None]
+
+
 def plummer_ics(npart: int = 10000, a: float = 1.0, mass: float = 1.0, box: float = 0.0,
                 rmax: Optional[float] = None, u: float = 0.05, sigma_v: float = 0.0,
-                ptype: int = 0, seed: int = 42) -> ICs:
+                ptype: int = 0, seed: int = 42, method: str = "random") -> ICs:
     """Plummer clump of ``npart`` equal-mass particles.
 
     Parameters
@@ -72,6 +95,10 @@ def plummer_ics(npart: int = 10000, a: float = 1.0, mass: float = 1.0, box: floa
         Particle type (0 gas, 1 dark matter).
     seed:
         Seed of ``numpy.random.default_rng``.
+    method:
+        "random" (Poisson sampling of the profile) or "lattice" (a radially stretched
+        lattice, see :func:`stretched_lattice_positions`; the particle number then follows
+        the lattice and is close to ``npart``).
     """
     if npart < 1 or a <= 0 or mass <= 0:
         raise ValueError("need npart >= 1, a > 0, mass > 0")
@@ -85,8 +112,16 @@ def plummer_ics(npart: int = 10000, a: float = 1.0, mass: float = 1.0, box: floa
     if rmax is not None and rmax <= 0:
         raise ValueError("rmax must be > 0")
     rng = np.random.default_rng(seed)
-    r = sample_plummer_radii(npart, a, rmax, rng)
-    pos = centre + r[:, None] * isotropic_directions(npart, rng)
+    if method == "lattice":
+        offset = stretched_lattice_positions(npart, a, rmax)
+        npart = len(offset)
+        r = np.sqrt((offset ** 2).sum(axis=1))
+        pos = centre + offset
+    elif method == "random":
+        r = sample_plummer_radii(npart, a, rmax, rng)
+        pos = centre + r[:, None] * isotropic_directions(npart, rng)
+    else:
+        raise ValueError(f"method {method!r}: expected 'random' or 'lattice'")
     if box > 0:  # guard against round-off at the faces when rmax = box/2
         pos = np.clip(pos, 0.0, np.nextafter(box, 0.0))
     xmax = 1.0 if rmax is None else float(plummer_enclosed_mass(rmax, 1.0, a))
@@ -101,7 +136,8 @@ def plummer_ics(npart: int = 10000, a: float = 1.0, mass: float = 1.0, box: floa
     info = {"Generator": "plummer", "PlummerMass": mass, "PlummerScaleRadius": a,
             "TruncationRadius": -1.0 if rmax is None else float(rmax),
             "ParticleMass": m, "TotalParticleMass": m * npart, "Centre": centre,
-            "VelocityDispersion": sigma_v, "Seed": seed, "ParticleType": ptype}
+            "VelocityDispersion": sigma_v, "Seed": seed, "ParticleType": ptype,
+            "Method": method}
     if ptype == 0:
         info["InternalEnergy"] = u
     return ICs(dim=3, box=boxv, particles={ptype: fields}, info=info)

@@ -44,6 +44,7 @@ Simulation::Simulation(const mpi::Communicator& comm, params::ParameterSet param
       decomposition_(domain::DomainParams{0.1, settings_.domain_imbalance_tolerance - 1.0}),
       timers_({"domain", "density", "drift", "timeline", "io", "logs"}) {
   wall_start_ = log::wall_seconds();
+  last_step_wall_ = wall_start_;
 }
 
 Simulation::~Simulation() = default;
