@@ -16,7 +16,8 @@ namespace gadfly {
 namespace fs = std::filesystem;
 
 namespace {
-enum Phase { kDomain, kDensity, kDrift, kTimeline, kIo, kLogs, kNumPhases };
+// Phases of cpu.txt, in the order of the names given to timers_ below.
+enum Phase { kDomain, kTreeBuild, kDensity, kDrift, kTimeline, kIo, kLogs };
 
 // The used parameter values as /Parameters attributes (GADGET-4: one attribute per key).
 std::vector<io::Attribute> parameter_attributes(const params::ParameterSet& p) {
@@ -42,7 +43,7 @@ Simulation::Simulation(const mpi::Communicator& comm, params::ParameterSet param
       density_settings_(read_density_settings(params_)),
       overwrite_(overwrite),
       decomposition_(domain::DomainParams{0.1, settings_.domain_imbalance_tolerance - 1.0}),
-      timers_({"domain", "density", "drift", "timeline", "io", "logs"}) {
+      timers_({"domain", "treebuild", "density", "drift", "timeline", "io", "logs"}) {
   wall_start_ = log::wall_seconds();
   last_step_wall_ = wall_start_;
 }

@@ -9,7 +9,7 @@
 
 namespace gadfly {
 namespace {
-enum Phase { kDomain, kDensity, kDrift, kTimeline, kIo, kLogs };
+enum Phase { kDomain, kTreeBuild, kDensity, kDrift, kTimeline, kIo, kLogs };
 }  // namespace
 
 void Simulation::start_segment(double t_begin) {
@@ -89,7 +89,6 @@ std::vector<std::size_t> Simulation::active_gas() const {
 }
 
 void Simulation::compute_density() {
-  log::ScopedTimer t(timers_, kDensity);
   const auto active = active_gas();
   hydro::DensityOptions opts;
   opts.des_num_ngb = density_settings_.des_num_ngb;
@@ -97,7 +96,12 @@ void Simulation::compute_density() {
   opts.max_hsml = density_settings_.max_hsml;
   opts.min_hsml = density_settings_.min_gas_hsml;
   opts.guess_hsml = !has_smoothing_lengths_;
-  hydro::compute_density(comm_, box_, particles_, active, opts);
+  const hydro::DensityStats st = hydro::compute_density(comm_, box_, particles_, active, opts);
+  timers_.add(kTreeBuild, st.tree_seconds);
+  timers_.add(kDensity, st.loop_seconds);
+  if (st.at_limit > 0)
+    log::warning("DENSITY: " + std::to_string(st.at_limit) + " particle(s) stopped at the "
+                 "smoothing-length limit (MaxHsml or half the periodic box) with N != DesNumNgb");
   has_smoothing_lengths_ = true;
   for (std::size_t i = particles_.n_gas(); i < particles_.size(); ++i) particles_.cost[i] = 1;
 }

@@ -32,6 +32,8 @@ struct DensityStats {
   int iterations = 0;         ///< neighbour-loop passes
   long long evaluations = 0;  ///< particle evaluations summed over passes
   long long at_limit = 0;     ///< particles that stopped at h_min or h_max
+  double tree_seconds = 0;    ///< wall time of the tree build (this rank)
+  double loop_seconds = 0;    ///< wall time of the neighbour loops and h iteration (this rank)
 };
 
 /// Run the density loop for the listed local gas particles (collective).

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -139,7 +140,10 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
   if (stats.particles == 0) return stats;
 
   const std::size_t n_gas = p.n_gas();
+  const auto clock_start = std::chrono::steady_clock::now();
   tree::Octree<Dim> tree(p.pos.data(), n_gas, box);
+  const auto clock_tree = std::chrono::steady_clock::now();
+  stats.tree_seconds = std::chrono::duration<double>(clock_tree - clock_start).count();
   const auto extents = mpi::DomainExtents::gather(
       comm, std::vector<Vec3>(p.pos.begin(), p.pos.begin() + n_gas), nullptr, box);
 
@@ -212,6 +216,8 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
     }
     todo.swap(next);
   }
+  stats.loop_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_tree).count();
   stats.at_limit = comm.sum(stats.at_limit);
   stats.evaluations = comm.sum(stats.evaluations);
 

@@ -20,6 +20,11 @@ class Timers {
   double step_seconds(std::size_t p) const { return step_[p]; }
   /// Seconds of phase p since the start.
   double total_seconds(std::size_t p) const { return total_[p]; }
+  /// Add seconds measured elsewhere to phase p (e.g. a sub-phase timed inside a module).
+  void add(std::size_t p, double seconds) {
+    step_[p] += seconds;
+    total_[p] += seconds;
+  }
   /// Forget the per-step values (call after logging a step).
   void new_step();
   /// Phase names.
