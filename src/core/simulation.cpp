@@ -16,8 +16,6 @@ namespace gadfly {
 namespace fs = std::filesystem;
 
 namespace {
-// Phases of cpu.txt, in the order of the names given to timers_ below.
-enum Phase { kDomain, kTreeBuild, kDensity, kDrift, kTimeline, kIo, kLogs };
 
 // The used parameter values as /Parameters attributes (GADGET-4: one attribute per key).
 std::vector<io::Attribute> parameter_attributes(const params::ParameterSet& p) {

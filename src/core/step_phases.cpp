@@ -8,9 +8,6 @@
 #include "gadfly/log/logger.hpp"
 
 namespace gadfly {
-namespace {
-enum Phase { kDomain, kTreeBuild, kDensity, kDrift, kTimeline, kIo, kLogs };
-}  // namespace
 
 void Simulation::start_segment(double t_begin) {
   segment_begin_ = t_begin;

@@ -52,6 +52,9 @@ class Simulation {
   void write_snapshot();
   void log_step(IntTime ti_old);
 
+  /// Phases of cpu.txt, in the order of the timer names given in the constructor.
+  enum Phase : std::size_t { kDomain, kTreeBuild, kDensity, kDrift, kTimeline, kIo, kLogs };
+
   // --- helpers ----------------------------------------------------------------------
   void prepare_output_dir();
   void start_segment(double t_begin);
