@@ -273,6 +273,29 @@ std::vector<KeySpec> build_schema() {
           .ge(0)
           .restart_ok()
           .doc("artificial viscosity alpha (SPH)"),
+      integer("ViscositySwitch", S::Hydro)
+          .def(1)
+          .one_of({0, 1})
+          .restart_ok()
+          .doc("SPH viscosity switch: 0 = constant ArtBulkViscConst, 1 = Balsara (1995) switch"),
+      real("ArtCondConstant", S::Hydro)
+          .def(0.25)
+          .ge(0)
+          .restart_ok()
+          .doc("SPH artificial conduction coefficient alpha_u relative to the viscosity alpha "
+               "(Price 2008 with GIZMO's pressure-jump signal speed; 0 = off)"),
+      real("WakeUpFactor", S::Time)
+          .def(4.1)
+          .ge(0)
+          .restart_ok()
+          .doc("wake up an inactive neighbour when the pair signal speed exceeds this factor times "
+               "its own (Saitoh & Makino 2009; GIZMO 4.1); 0 = time-step limiter off"),
+      integer("TimeBinNeighbourMaxDelta", S::Time)
+          .def(2)
+          .ge(1)
+          .restart_ok()
+          .doc("neighbours stay within this many time bins of each other (SWIFT rule, with the "
+               "limiter on)"),
       real("GammaAdiabatic", S::Hydro)
           .def(5.0 / 3.0)
           .gt(1)
