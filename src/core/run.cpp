@@ -5,30 +5,36 @@
 namespace gadfly {
 
 void Simulation::begin_run() {
-  update_domain();          // Peano-Hilbert decomposition, balanced by cost
+  update_domain();       // Peano-Hilbert decomposition, balanced by cost
   start_segment(settings_.time_begin);
-  compute_density();        // h, rho, Omega, div v, curl v for all gas
-  assign_time_steps();      // every particle starts a step at TimeBegin
+  compute_density();     // h, rho, Omega, div v, curl v for all gas; entropic function from u
   // The snapshot at TimeBegin holds Density and SmoothingLength of the first density loop.
   if (schedule_->time_of(0) == settings_.time_begin || settings_.time_max == settings_.time_begin)
     write_snapshot();
-  log_step(0);
+  if (settings_.time_max == settings_.time_begin) return;
+  assign_time_steps();     // CFL, MaxSizeTimestep, neighbour bin rule
+  wake_up_neighbours();    // nothing to wake at the start, but the pass is the same
+  compute_hydro_forces();  // first half-kicks (pair weights of numerics.md 5.4)
+  finish_step();
+  log_step();
 }
 
 void Simulation::run() {
-  while (true) {
-    if (at_segment_end()) {  // all particles are synchronised at an output time or TimeMax
+  while (current_time() < settings_.time_max) {
+    if (at_segment_end()) {  // all particles are synchronised at an output time
       close_segment();       // snapshot if due; the next segment starts here
-      if (current_time() >= settings_.time_max) break;
+      continue;
     }
-    const IntTime ti_old = ti_current_;
-    const IntTime ti_next = find_next_sync_point();
-    drift_to(ti_next);       // positions of all particles (predicted hydro state later)
-    update_domain();         // particle exchange after the drift, re-decomposition when due
-    compute_density();       // density loop for the active gas
-    assign_time_steps();     // new steps (and first half-kicks, with forces) for the active
-    log_step(ti_old);        // progress line, info.txt, cpu.txt
+    drift_to(find_next_sync_point());  // positions of all; predicted state of inactive gas
+    update_domain();                   // particle exchange, re-decomposition when due
+    compute_density();                 // density loop for the active gas
+    assign_time_steps();               // new steps of the active particles
+    wake_up_neighbours();              // time-step limiter: cut inactive neighbours short
+    compute_hydro_forces();            // pair impulses: second and first half-kicks
+    finish_step();                     // close the step: synchronised state of the active
+    log_step();                        // progress line, info.txt, cpu.txt, energy.txt
   }
+  close_segment();  // the snapshot at TimeMax
   log::info("END: reached TimeMax = " + std::to_string(settings_.time_max) + " after " +
             std::to_string(step_) + " steps");
 }

@@ -41,7 +41,14 @@ Simulation::Simulation(const mpi::Communicator& comm, params::ParameterSet param
       density_settings_(read_density_settings(params_)),
       overwrite_(overwrite),
       decomposition_(domain::DomainParams{0.1, settings_.domain_imbalance_tolerance - 1.0}),
-      timers_({"domain", "treebuild", "density", "drift", "timeline", "io", "logs"}) {
+      timers_({"domain", "treebuild", "density", "hydro", "drift", "timeline", "io", "logs"}) {
+  sph_settings_.gamma = params_.get_double("GammaAdiabatic");
+  sph_settings_.alpha_visc = params_.get_double("ArtBulkViscConst");
+  sph_settings_.balsara = params_.get_int("ViscositySwitch") == 1;
+  sph_settings_.alpha_cond = params_.get_double("ArtCondConstant");
+  sph_settings_.wake_factor = params_.get_double("WakeUpFactor");
+  sph_settings_.max_bin_delta = static_cast<int>(params_.get_int("TimeBinNeighbourMaxDelta"));
+  courant_fac_ = params_.get_double("CourantFac");
   wall_start_ = log::wall_seconds();
   last_step_wall_ = wall_start_;
 }

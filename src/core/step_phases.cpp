@@ -6,6 +6,7 @@
 #include "gadfly/core/simulation.hpp"
 #include "gadfly/hydro/density.hpp"
 #include "gadfly/log/logger.hpp"
+#include "gadfly/tree/geometry.hpp"
 
 namespace gadfly {
 
@@ -16,7 +17,12 @@ void Simulation::start_segment(double t_begin) {
     segment_end_ = *next;
   timeline_ = time::Timeline(segment_begin_, segment_end_);
   ti_current_ = 0;
-  for (auto& t : particles_.ti_begin) t = 0;
+  // Every particle starts a zero-length step (bin 0) at the segment's first tick, so all are
+  // active there and no pair has anything prepaid (numerics.md 5.2, 5.4).
+  std::fill(particles_.ti_begin.begin(), particles_.ti_begin.end(), 0);
+  std::fill(particles_.ti_end.begin(), particles_.ti_end.end(), 0);
+  std::fill(particles_.ti_wake.begin(), particles_.ti_wake.end(), -1);
+  std::fill(particles_.time_bin.begin(), particles_.time_bin.end(), 0);
 }
 
 bool Simulation::at_segment_end() const {
@@ -26,20 +32,23 @@ bool Simulation::at_segment_end() const {
 void Simulation::close_segment() {
   const double t = segment_end_;
   const auto k = schedule_->first_index_at_or_after(t);
-  const bool output_due = k && schedule_->time_of(*k) == t && last_snapshot_time_ != t;
+  const bool output_due = k && schedule_->time_of(*k) == t;
   // GADGET-2 convention: a last snapshot at TimeMax, unless one was just written there.
-  const bool final_due = t >= settings_.time_max && last_snapshot_time_ != t;
-  if (output_due || final_due) write_snapshot();
+  const bool final_due = t >= settings_.time_max;
+  if ((output_due || final_due) && last_snapshot_time_ != t) write_snapshot();
   if (t >= settings_.time_max) return;
   start_segment(t);
-  assign_time_steps();  // all particles are synchronised and start a new step here
+  compute_density();
+  assign_time_steps();
+  wake_up_neighbours();
+  compute_hydro_forces();
+  finish_step();
+  log_step();
 }
 
 IntTime Simulation::find_next_sync_point() const {
-  log::ScopedTimer t(const_cast<log::Timers&>(timers_), kTimeline);
   IntTime next = time::kTimelineEnd;
-  for (std::size_t i = 0; i < particles_.size(); ++i)
-    next = std::min(next, particles_.ti_begin[i] + (IntTime(1) << particles_.time_bin[i]));
+  for (std::size_t i = 0; i < particles_.size(); ++i) next = std::min(next, particles_.ti_end[i]);
   return comm_.min(static_cast<long long>(next));
 }
 
@@ -61,15 +70,28 @@ void Simulation::drift_to(IntTime ti) {
       }
     }
   }
+  // Predicted state of the gas for use as neighbours (numerics.md 5.3 step 1, GIZMO): velocity
+  // and entropic function from the last rates (entropy at most halved), density and H from div v.
+  const double h_cap = tree::max_search_radius<kDim>(box_);
+  const double gamma = sph_settings_.gamma;
+  for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
+    for (int d = 0; d < 3; ++d) particles_.vel_pred[i][d] += particles_.acc_hydro[i][d] * dt;
+    particles_.entropy_pred[i] = std::max(0.5 * particles_.entropy_pred[i],
+                                          particles_.entropy_pred[i] +
+                                              particles_.dentropy_dt[i] * dt);
+    const double phi = std::clamp(particles_.div_v[i] * dt, -0.3, 0.3);
+    particles_.rho[i] *= std::exp(-phi);
+    particles_.hsml[i] = std::min(particles_.hsml[i] * std::exp(phi / kDim), h_cap);
+    particles_.pressure[i] = particles_.entropy_pred[i] * std::pow(particles_.rho[i], gamma);
+    particles_.sound_speed[i] = std::sqrt(gamma * particles_.pressure[i] / particles_.rho[i]);
+  }
   ti_current_ = ti;
 }
 
 void Simulation::update_domain() {
   log::ScopedTimer t(timers_, kDomain);
   domain::BalanceReport r;
-  const bool first = step_ == 0 && ti_current_ == 0 && segment_begin_ == settings_.time_begin &&
-                     decomposition_.splits().empty();
-  if (first || decomposition_.needs_rebalance(comm_, particles_))
+  if (decomposition_.splits().empty() || decomposition_.needs_rebalance(comm_, particles_))
     r = decomposition_.decompose(comm_, box_, particles_);
   else
     r = decomposition_.exchange_after_drift(comm_, particles_);
@@ -79,9 +101,7 @@ void Simulation::update_domain() {
 std::vector<std::size_t> Simulation::active_gas() const {
   std::vector<std::size_t> a;
   for (std::size_t i = 0; i < particles_.n_gas(); ++i)
-    if (particles_.ti_begin[i] + (IntTime(1) << particles_.time_bin[i]) == ti_current_ ||
-        ti_current_ == 0)
-      a.push_back(i);
+    if (is_active(i)) a.push_back(i);
   return a;
 }
 
@@ -93,6 +113,13 @@ void Simulation::compute_density() {
   opts.max_hsml = density_settings_.max_hsml;
   opts.min_hsml = density_settings_.min_gas_hsml;
   opts.guess_hsml = !has_smoothing_lengths_;
+  if (!gas_initialised_) {  // sound speeds from u for the first signal speeds
+    for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
+      particles_.vel_pred[i] = particles_.vel[i];
+      particles_.sound_speed[i] =
+          std::sqrt(sph_settings_.gamma * (sph_settings_.gamma - 1) * particles_.u[i]);
+    }
+  }
   const hydro::DensityStats st = hydro::compute_density(comm_, box_, particles_, active, opts);
   timers_.add(kTreeBuild, st.tree_seconds);
   timers_.add(kDensity, st.loop_seconds);
@@ -100,68 +127,107 @@ void Simulation::compute_density() {
     log::warning("DENSITY: " + std::to_string(st.at_limit) + " particle(s) stopped at the "
                  "smoothing-length limit (MaxHsml or half the periodic box) with N != DesNumNgb");
   has_smoothing_lengths_ = true;
+  log::ScopedTimer t(timers_, kHydro);
+  if (!gas_initialised_) {
+    hydro::sph::init_entropy(particles_, active, sph_settings_.gamma);
+    gas_initialised_ = true;
+  } else {
+    hydro::sph::update_pressure(particles_, active, sph_settings_.gamma);
+  }
   for (std::size_t i = particles_.n_gas(); i < particles_.size(); ++i) particles_.cost[i] = 1;
 }
 
 void Simulation::assign_time_steps() {
   log::ScopedTimer t(timers_, kTimeline);
-  if (ti_current_ == time::kTimelineEnd) return;  // steps start in the next segment
-  // Only criterion without forces: MaxSizeTimestep (hydro CFL and gravity arrive with them).
-  const double dt_wanted = settings_.max_size_timestep;
-  const int wanted_bin = timeline_.bin_for_step(dt_wanted);
+  const bool segment_end = ti_current_ == time::kTimelineEnd;
+  const bool limiter = sph_settings_.wake_factor > 0;
   for (std::size_t i = 0; i < particles_.size(); ++i) {
-    const bool active =
-        ti_current_ == 0 ||
-        particles_.ti_begin[i] + (IntTime(1) << particles_.time_bin[i]) == ti_current_;
-    if (!active) continue;
-    if (settings_.min_size_timestep > 0 && dt_wanted < settings_.min_size_timestep)
-      GADFLY_FATAL("particle ID " + std::to_string(particles_.id[i]) + " wants a step " +
-                   std::to_string(dt_wanted) + " below MinSizeTimestep (criterion: "
-                   "MaxSizeTimestep)");
-    particles_.time_bin[i] = static_cast<std::int8_t>(time::Timeline::aligned_bin(ti_current_, wanted_bin));
-    particles_.ti_begin[i] = ti_current_;
+    if (!is_active(i)) continue;
+    if (segment_end) {  // no new step in this segment: the pairs pay their arrears only
+      particles_.ti_end_new[i] = ti_current_;
+      continue;
+    }
+    double dt = settings_.max_size_timestep;
+    const char* criterion = "MaxSizeTimestep";
+    const bool gas = i < particles_.n_gas();
+    if (gas && particles_.vsig_max[i] > 0) {
+      // GADGET-2 CFL on the kernel support: dt = C H / max_j v_sig,ij (numerics.md 3.5).
+      const double dt_cfl = courant_fac_ * particles_.hsml[i] / particles_.vsig_max[i];
+      if (dt_cfl < dt) {
+        dt = dt_cfl;
+        criterion = "CFL (CourantFac H / v_sig)";
+      }
+    }
+    if (settings_.min_size_timestep > 0 && dt < settings_.min_size_timestep) {
+      const Vec3& x = particles_.pos[i];
+      GADFLY_FATAL("particle ID " + std::to_string(particles_.id[i]) + " at (" +
+                   std::to_string(x[0]) + ", " + std::to_string(x[1]) + ", " +
+                   std::to_string(x[2]) + ") wants a step " + std::to_string(dt) +
+                   " below MinSizeTimestep " + std::to_string(settings_.min_size_timestep) +
+                   " (criterion: " + criterion + ")");
+    }
+    int bin = timeline_.bin_for_step(dt);
+    // SWIFT's neighbour bin rule: at most max_bin_delta bins above the smallest neighbour.
+    if (gas && limiter && particles_.min_ngb_bin[i] > 0)
+      bin = std::min(bin, particles_.min_ngb_bin[i] + sph_settings_.max_bin_delta);
+    bin = time::Timeline::aligned_bin(ti_current_, std::max(bin, 1));
+    particles_.ti_end_new[i] = ti_current_ + (IntTime(1) << bin);
   }
 }
 
-void Simulation::log_step(IntTime ti_old) {
-  log::ScopedTimer t(timers_, kLogs);
-  log::StepInfo s;
-  s.step = step_;
-  s.time = current_time();
-  s.dt = step_ == 0 ? 0.0 : s.time - last_log_time_;
-  last_log_time_ = s.time;
-  std::vector<long long> bins(time::kMaxBin + 1, 0);
-  long long active = 0, active_gas_count = 0;
-  for (std::size_t i = 0; i < particles_.size(); ++i) {
-    ++bins[particles_.time_bin[i]];
-    if (particles_.ti_begin[i] == ti_current_ || ti_current_ == time::kTimelineEnd) {
-      ++active;
-      if (i < particles_.n_gas()) ++active_gas_count;
+void Simulation::wake_up_neighbours() {
+  log::ScopedTimer t(timers_, kHydro);
+  wake_ups_ = 0;
+  if (ti_current_ == time::kTimelineEnd || sph_settings_.wake_factor <= 0) return;
+  const auto active = active_gas();
+  if (comm_.sum(static_cast<long long>(particles_.n_gas())) == 0) return;
+  hydro::sph::flag_wake_ups(comm_, box_, particles_, active, sph_settings_, ti_current_);
+  // A woken particle ends its step at the next sync point (GIZMO's choice, numerics.md 5.5).
+  IntTime next = time::kTimelineEnd;
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    next = std::min(next, is_active(i) ? particles_.ti_end_new[i] : particles_.ti_end[i]);
+  next = comm_.min(static_cast<long long>(next));
+  long long woken = 0;
+  for (std::size_t j = 0; j < particles_.n_gas(); ++j) {
+    if (particles_.wake_flag[j] && !is_active(j) && particles_.ti_end[j] > next) {
+      particles_.ti_wake[j] = ti_current_;
+      particles_.ti_end[j] = next;
+      ++woken;
     }
+    particles_.wake_flag[j] = 0;
   }
-  comm_.allreduce(bins.data(), static_cast<int>(bins.size()), mpi::Op::Sum);
-  s.active = comm_.sum(active);
-  s.active_gas = comm_.sum(active_gas_count);
-  s.lowest_bin = -1;
-  for (int b = 0; b <= time::kMaxBin; ++b)
-    if (bins[b]) {
-      if (s.lowest_bin < 0) s.lowest_bin = b;
-      s.highest_bin = b;
-      ++s.occupied_bins;
+  wake_ups_ = comm_.sum(woken);
+}
+
+void Simulation::compute_hydro_forces() {
+  const auto active = active_gas();
+  if (comm_.sum(static_cast<long long>(particles_.n_gas())) == 0) return;
+  const auto st = hydro::sph::compute_forces(comm_, box_, particles_, active, sph_settings_,
+                                             ti_current_, timeline_.tick_length());
+  timers_.add(kTreeBuild, st.tree_seconds);
+  timers_.add(kHydro, st.loop_seconds);
+}
+
+void Simulation::finish_step() {
+  log::ScopedTimer t(timers_, kTimeline);
+  const double gm1 = sph_settings_.gamma - 1;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    if (!is_active(i)) continue;
+    if (i < particles_.n_gas()) {
+      // The synchronised state: everything paid so far minus what was paid beyond now.
+      for (int d = 0; d < 3; ++d)
+        particles_.vel_pred[i][d] = particles_.vel[i][d] - particles_.prepaid_vel[i][d];
+      particles_.entropy_pred[i] = particles_.entropy[i] - particles_.prepaid_entropy[i];
+      particles_.u[i] = particles_.entropy_pred[i] * std::pow(particles_.rho[i], gm1) / gm1;
     }
-  const double now = log::wall_seconds();
-  s.total_wall = now - wall_start_;
-  s.step_wall = now - last_step_wall_;
-  last_step_wall_ = now;
-  const double span = settings_.time_max - settings_.time_begin;
-  const double done = span > 0 ? (s.time - settings_.time_begin) / span : 1.0;
-  s.remaining_wall = done > 0 ? s.total_wall * (1 - done) / done : 0.0;
-  log::info(log::progress_line(s));
-  logs_->info(s);
-  timers_.stop();
-  logs_->cpu(s, timers_, comm_.size());
-  timers_.new_step();
-  ++step_;
+    const IntTime step = particles_.ti_end_new[i] - ti_current_;
+    int bin = 0;
+    while ((IntTime(1) << bin) < step) ++bin;
+    particles_.time_bin[i] = static_cast<std::int8_t>(step > 0 ? bin : 0);
+    particles_.ti_begin[i] = ti_current_;
+    particles_.ti_end[i] = particles_.ti_end_new[i];
+    particles_.ti_wake[i] = -1;
+  }
 }
 
 }  // namespace gadfly

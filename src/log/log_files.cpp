@@ -19,6 +19,11 @@ LogFiles::LogFiles(const std::string& output_dir, bool is_root, const Timers& ti
   info_ = open_log(output_dir, "info.txt");
   cpu_ = open_log(output_dir, "cpu.txt");
   domain_ = open_log(output_dir, "domain.txt");
+  timebins_ = open_log(output_dir, "timebins.txt");
+  energy_ = open_log(output_dir, "energy.txt");
+  timebins_ << "# per sync point: a header line, then per occupied bin: bin, particles, gas, "
+               "dt of the bin, active ('X' = active, '<' = highest active)\n";
+  energy_ << "# time E_total E_kinetic E_thermal p_x p_y p_z mass\n";
   info_ << "# Sync-Point, Time, Redshift, Systemstep, Nsync-all, Nsync-hyd\n";
   cpu_ << "# Step, Time, CPUs, then per phase: name seconds-this-step seconds-total percent\n";
   domain_ << "# Step Time max/mean(count) max/mean(cost)\n";
@@ -55,13 +60,42 @@ void LogFiles::domain(long long step, double time, double count_ratio, double co
   domain_ << buf << std::flush;
 }
 
+void LogFiles::timebins(const StepInfo& s, const std::vector<long long>& all,
+                        const std::vector<long long>& gas, const std::vector<long long>& active,
+                        double tick_length) {
+  if (!root_) return;
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "Sync-Point %lld, Time: %.10g, Systemstep: %.6e\n", s.step,
+                s.time, s.dt);
+  timebins_ << buf;
+  int highest = -1;
+  for (std::size_t b = 0; b < all.size(); ++b)
+    if (active[b]) highest = static_cast<int>(b);
+  for (std::size_t b = all.size(); b-- > 0;) {
+    if (!all[b]) continue;
+    const char mark = static_cast<int>(b) == highest ? '<' : (active[b] ? 'X' : ' ');
+    std::snprintf(buf, sizeof buf, " %c  bin=%2zu %12lld %12lld  dt=%.6e\n", mark, b, all[b],
+                  gas[b], b == 0 ? 0.0 : tick_length * double(1LL << b));
+    timebins_ << buf;
+  }
+  timebins_ << std::flush;
+}
+
+void LogFiles::energy(double time, double e_kin, double e_thermal, const Vec3& p, double mass) {
+  if (!root_) return;
+  char buf[320];
+  std::snprintf(buf, sizeof buf, "%.12g %.15e %.15e %.15e %.15e %.15e %.15e %.15e\n", time,
+                e_kin + e_thermal, e_kin, e_thermal, p[0], p[1], p[2], mass);
+  energy_ << buf << std::flush;
+}
+
 std::string progress_line(const StepInfo& s) {
   char buf[320];
   std::snprintf(buf, sizeof buf,
-                "Step %6lld  t=%-12.6g dt=%-11.4e active=%-10lld bins=%d..%d (%d)  "
+                "Step %6lld  t=%-12.6g dt=%-11.4e active=%-10lld bins=%d..%d (%d) woken=%lld  "
                 "wall=%.3fs total=%.1fs left~%.1fs",
                 s.step, s.time, s.dt, s.active, s.lowest_bin, s.highest_bin, s.occupied_bins,
-                s.step_wall, s.total_wall, s.remaining_wall);
+                s.wake_ups, s.step_wall, s.total_wall, s.remaining_wall);
   return buf;
 }
 

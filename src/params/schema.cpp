@@ -229,6 +229,18 @@ std::vector<KeySpec> build_schema() {
           .le(1)
           .restart_ok()
           .doc("eta in the gravity time step dt = sqrt(2 eta eps / |a|)"),
+      real("WakeUpFactor", S::Time)
+          .def(4.1)
+          .ge(0)
+          .restart_ok()
+          .doc("wake up an inactive neighbour when the pair signal speed exceeds this factor times "
+               "its own (Saitoh & Makino 2009; GIZMO 4.1); 0 = time-step limiter off"),
+      integer("TimeBinNeighbourMaxDelta", S::Time)
+          .def(2)
+          .ge(1)
+          .restart_ok()
+          .doc("neighbours stay within this many time bins of each other (SWIFT rule, with the "
+               "limiter on)"),
 
       // Units
       real("UnitLength_in_cm", S::Units)
@@ -284,18 +296,6 @@ std::vector<KeySpec> build_schema() {
           .restart_ok()
           .doc("SPH artificial conduction coefficient alpha_u relative to the viscosity alpha "
                "(Price 2008 with GIZMO's pressure-jump signal speed; 0 = off)"),
-      real("WakeUpFactor", S::Time)
-          .def(4.1)
-          .ge(0)
-          .restart_ok()
-          .doc("wake up an inactive neighbour when the pair signal speed exceeds this factor times "
-               "its own (Saitoh & Makino 2009; GIZMO 4.1); 0 = time-step limiter off"),
-      integer("TimeBinNeighbourMaxDelta", S::Time)
-          .def(2)
-          .ge(1)
-          .restart_ok()
-          .doc("neighbours stay within this many time bins of each other (SWIFT rule, with the "
-               "limiter on)"),
       real("GammaAdiabatic", S::Hydro)
           .def(5.0 / 3.0)
           .gt(1)

@@ -31,6 +31,7 @@ particles::ParticleStore distribute(const mpi::Communicator& comm, const Global&
   for (std::size_t k = 0; k < mine.size(); ++k) {
     p.pos[k] = g.pos[mine[k]];
     p.vel[k] = g.vel[mine[k]];
+    p.vel_pred[k] = g.vel[mine[k]];  // the density loop reads the current (predicted) velocity
     p.mass[k] = g.mass[mine[k]];
     p.id[k] = mine[k];
     p.type[k] = 0;

@@ -15,6 +15,7 @@
 #include "gadfly/core/box.hpp"
 #include "gadfly/core/run_settings.hpp"
 #include "gadfly/domain/decomposition.hpp"
+#include "gadfly/hydro/sph/sph_force.hpp"
 #include "gadfly/io/output_schedule.hpp"
 #include "gadfly/log/log_files.hpp"
 #include "gadfly/log/timers.hpp"
@@ -41,7 +42,7 @@ class Simulation {
   void run();
 
  private:
-  // --- phases of a step (one call each in run()) ---------------------------------------
+  // --- phases of a step (one call each in run.cpp) -------------------------------------
   bool at_segment_end() const;
   void close_segment();
   IntTime find_next_sync_point() const;
@@ -49,22 +50,31 @@ class Simulation {
   void update_domain();
   void compute_density();
   void assign_time_steps();
+  void wake_up_neighbours();
+  void compute_hydro_forces();
+  void finish_step();
   void write_snapshot();
-  void log_step(IntTime ti_old);
+  void write_statistics();
+  void log_step();
 
   /// Phases of cpu.txt, in the order of the timer names given in the constructor.
-  enum Phase : std::size_t { kDomain, kTreeBuild, kDensity, kDrift, kTimeline, kIo, kLogs };
+  enum Phase : std::size_t {
+    kDomain, kTreeBuild, kDensity, kHydro, kDrift, kTimeline, kIo, kLogs
+  };
 
   // --- helpers ----------------------------------------------------------------------
   void prepare_output_dir();
   void start_segment(double t_begin);
   std::vector<std::size_t> active_gas() const;
+  bool is_active(std::size_t i) const { return particles_.ti_end[i] == ti_current_; }
   double current_time() const;
 
   const mpi::Communicator& comm_;
   params::ParameterSet params_;
   RunSettings settings_;
   DensitySettings density_settings_;
+  hydro::sph::SphSettings sph_settings_;
+  double courant_fac_ = 0.15;
   bool overwrite_;
 
   Box box_;
@@ -83,6 +93,9 @@ class Simulation {
   double last_snapshot_time_ = -1e300;
   bool wrote_any_snapshot_ = false;
   long long step_ = 0;
+  long long wake_ups_ = 0;       ///< wake-ups at the current sync point
+  int next_statistics_ = 0;      ///< index of the next energy.txt entry
+  bool gas_initialised_ = false; ///< entropic function set from the ICs' u
   bool has_smoothing_lengths_ = false;
   double wall_start_ = 0;
   double last_step_wall_ = 0;

@@ -23,8 +23,9 @@ namespace detail {
 /// What a neighbour loop needs to know about the particle it serves.
 struct DensityQuery {
   Vec3 pos;
-  Vec3 vel;
-  double radius;  // the trial H_i
+  Vec3 vel;             // velocity at the current time (predicted for inactive particles)
+  double radius;        // the trial H_i
+  double sound_speed;   // c_i, for the signal speed (numerics.md 5.1)
 };
 
 /// Kernel sums of numerics.md 2.1 and 2.5 over the neighbours found on one rank.
@@ -34,9 +35,15 @@ struct DensitySums {
   double rho = 0;        // sum_j m_j W_ij(H_i)
   double div = 0;        // sum_j dW/dr (x_ij . v_ij) / r_ij
   Vec3 curl{0, 0, 0};    // sum_j dW/dr (v_ij x x_ij) / r_ij
+  double drho_dh = 0;    // d rho / d H_i (numerics.md 2.4)
+  double vsig = 0;       // max_j c_i + c_j - 3 min(0, v_ij . x_ij / r_ij) (numerics.md 5.1)
+  double min_bin = 127;  // smallest time bin among the neighbours
   double count = 0;      // neighbours inside H_i
 
   void add(const DensitySums& o) {
+    drho_dh += o.drho_dh;
+    vsig = std::max(vsig, o.vsig);
+    min_bin = std::min(min_bin, o.min_bin);
     omega += o.omega;
     domega_dh += o.domega_dh;
     rho += o.rho;
@@ -66,12 +73,16 @@ DensitySums density_sums(const tree::Octree<Dim>& tree, const particles::Particl
     s.omega += W;
     s.domega_dh += dWdH;
     s.rho += p.mass[j] * W;
+    s.drho_dh += p.mass[j] * dWdH;
     s.count += 1;
+    s.min_bin = std::min<double>(s.min_bin, p.time_bin[j]);
     if (r > 0) {
       const double dWdr_over_r = norm_d * dw / r;
-      const Vec3& vj = p.vel[j];
+      const Vec3& vj = p.vel_pred[j];
       const Vec3 vij{q.vel[0] - vj[0], q.vel[1] - vj[1], q.vel[2] - vj[2]};
-      s.div += dWdr_over_r * (dx[0] * vij[0] + dx[1] * vij[1] + dx[2] * vij[2]);
+      const double xv = dx[0] * vij[0] + dx[1] * vij[1] + dx[2] * vij[2];
+      s.vsig = std::max(s.vsig, q.sound_speed + p.sound_speed[j] - 3 * std::min(0.0, xv / r));
+      s.div += dWdr_over_r * xv;
       s.curl[0] += dWdr_over_r * (vij[1] * dx[2] - vij[2] * dx[1]);
       s.curl[1] += dWdr_over_r * (vij[2] * dx[0] - vij[0] * dx[2]);
       s.curl[2] += dWdr_over_r * (vij[0] * dx[1] - vij[1] * dx[0]);
@@ -183,7 +194,9 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
     }
     mpi::import_export<DensityQuery, DensitySums>(
         comm, extents, box, targets,
-        [&](std::size_t i) { return DensityQuery{p.pos[i], p.vel[i], p.hsml[i]}; },
+        [&](std::size_t i) {
+          return DensityQuery{p.pos[i], p.vel_pred[i], p.hsml[i], p.sound_speed[i]};
+        },
         [&](const DensityQuery& q) { return detail::density_sums<Dim, Kernel>(tree, p, q); },
         [&](std::size_t i, const DensitySums& r) {
           sums[slot[i]].add(r);
@@ -213,6 +226,9 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
       p.div_v[i] = -f_tilde / s.omega * s.div;  // numerics.md 2.5
       for (int d = 0; d < 3; ++d) p.curl_v[i][d] = f_tilde / s.omega * s.curl[d];
       p.cost[i] = static_cast<float>(s.count);
+      p.drho_dh[i] = s.drho_dh;
+      p.vsig_max[i] = std::max(s.vsig, 2 * p.sound_speed[i]);  // includes j = i
+      p.min_ngb_bin[i] = static_cast<std::int8_t>(s.min_bin);
     }
     todo.swap(next);
   }

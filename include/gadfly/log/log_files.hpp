@@ -5,6 +5,9 @@
 
 #include <fstream>
 #include <string>
+#include <vector>
+
+#include "gadfly/core/types.hpp"
 
 #include "gadfly/log/timers.hpp"
 
@@ -17,6 +20,7 @@ struct StepInfo {
   double dt = 0;             ///< system step
   long long active = 0;      ///< active particles (all types)
   long long active_gas = 0;  ///< active gas particles
+  long long wake_ups = 0;    ///< neighbours woken at this sync point
   int lowest_bin = 0, highest_bin = 0, occupied_bins = 0;
   double step_wall = 0, total_wall = 0, remaining_wall = 0;  ///< seconds
 };
@@ -30,12 +34,19 @@ class LogFiles {
   void info(const StepInfo& s);
   /// Append the timers of this step to cpu.txt.
   void cpu(const StepInfo& s, const Timers& timers, int ranks);
+  /// Append the occupied time bins of this sync point to timebins.txt (counts per bin, all and
+  /// gas, with the active bins marked).
+  void timebins(const StepInfo& s, const std::vector<long long>& all,
+                const std::vector<long long>& gas, const std::vector<long long>& active,
+                double tick_length);
+  /// Append a line to energy.txt: time, energies, momentum, mass.
+  void energy(double time, double e_kin, double e_thermal, const Vec3& momentum, double mass);
   /// Append a line to domain.txt.
   void domain(long long step, double time, double max_over_mean_count, double max_over_mean_cost);
 
  private:
   bool root_;
-  std::ofstream info_, cpu_, domain_;
+  std::ofstream info_, cpu_, domain_, timebins_, energy_;
 };
 
 /// The progress line printed once per step on stdout.

@@ -24,8 +24,11 @@ class ParticleStore {
   std::vector<std::int8_t> type;      ///< GADGET type 0..5; gas (0) stored first
   std::vector<std::uint64_t> key;     ///< Peano-Hilbert key (domain decomposition)
   std::vector<float> cost;            ///< measured work of the last force/density evaluation
-  std::vector<std::int8_t> time_bin;  ///< power-of-two time bin (numerics.md 5.2)
+  std::vector<std::int8_t> time_bin;  ///< power-of-two bin of the current step (numerics.md 5.2)
   std::vector<IntTime> ti_begin;      ///< integer time at which the current step began
+  std::vector<IntTime> ti_end;        ///< end of the current step (earlier than scheduled if woken)
+  std::vector<IntTime> ti_wake;       ///< when the current step was cut short by a wake-up, or -1
+  std::vector<IntTime> ti_end_new;    ///< end of the step being assigned at this sync point
   // --- gas only --------------------------------------------------------------------------
   std::vector<double> u;              ///< specific internal energy
   std::vector<double> hsml;           ///< kernel support radius H (GADGET "SmoothingLength")
@@ -34,6 +37,20 @@ class ParticleStore {
   std::vector<double> div_v;          ///< velocity divergence (numerics.md 2.5)
   std::vector<Vec3> curl_v;           ///< velocity curl
   std::vector<double> num_ngb;        ///< effective neighbour number N_i (numerics.md 1.2)
+  std::vector<double> drho_dh;        ///< d rho_i / d H_i (for the grad-h terms, numerics.md 2.4)
+  std::vector<double> vsig_max;       ///< largest pair signal speed seen by the particle
+  std::vector<std::int8_t> min_ngb_bin;  ///< smallest time bin among the neighbours
+  std::vector<Vec3> vel_pred;         ///< velocity at the current time (predicted if inactive)
+  std::vector<double> entropy_pred;   ///< entropic function now (predicted if inactive)
+  std::vector<double> pressure;       ///< pressure now
+  std::vector<double> sound_speed;    ///< sound speed now
+  std::vector<Vec3> acc_hydro;        ///< hydrodynamic acceleration of the last evaluation
+  std::vector<double> dentropy_dt;    ///< rate of change of the entropic function, last evaluation
+  std::vector<std::int8_t> wake_flag;  ///< set by a neighbour: cut the current step short
+  std::vector<Vec3> prepaid_vel;      ///< velocity change already paid beyond the last sync
+  std::vector<double> prepaid_entropy;  ///< entropic-function change paid beyond the last sync
+  std::vector<double> entropy;        ///< SPH entropic function A = P / rho^gamma (evolved)
+  std::vector<double> balsara;        ///< Balsara (1995) switch f_B
 
   /// Number of local particles of every type.
   std::size_t size() const { return pos.size(); }
@@ -47,12 +64,15 @@ class ParticleStore {
   /// Call f(column) for every all-particle column (each a std::vector<T>&).
   template <class F>
   void for_each_column(F&& f) {
-    f(pos); f(vel); f(mass); f(id); f(type); f(key); f(cost); f(time_bin); f(ti_begin);
+    f(pos); f(vel); f(mass); f(id); f(type); f(key); f(cost);
+    f(time_bin); f(ti_begin); f(ti_end); f(ti_wake); f(ti_end_new);
   }
   /// Call f(column) for every gas-only column.
   template <class F>
   void for_each_gas_column(F&& f) {
-    f(u); f(hsml); f(rho); f(omega); f(div_v); f(curl_v); f(num_ngb);
+    f(u); f(hsml); f(rho); f(omega); f(div_v); f(curl_v); f(num_ngb); f(drho_dh); f(vsig_max);
+    f(min_ngb_bin); f(vel_pred); f(entropy_pred); f(pressure); f(sound_speed); f(acc_hydro); f(dentropy_dt); f(wake_flag);
+    f(prepaid_vel); f(prepaid_entropy); f(entropy); f(balsara);
   }
 
   /// Reorder: new particle k is old particle order[k]. The order must keep gas first, i.e.

@@ -1,0 +1,53 @@
+/// @file sph_force.hpp  The SPH scheme (numerics.md section 3): pressure from the entropic
+/// function, the time-step limiter pass (wake-ups) and the force loop.
+///
+/// The force loop evaluates each pair with at least one active member exactly once and applies
+/// the impulse to both particles, weighted by the interval the pair pays for (pair_schedule.hpp),
+/// so momentum is conserved to round-off whatever the time bins and wake-ups.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "gadfly/core/box.hpp"
+#include "gadfly/mpi/communicator.hpp"
+#include "gadfly/particles/particle_store.hpp"
+
+namespace gadfly::hydro::sph {
+
+/// Run-time settings of the SPH scheme.
+struct SphSettings {
+  double gamma = 5.0 / 3.0;     ///< adiabatic index
+  double alpha_visc = 1.0;      ///< ArtBulkViscConst
+  bool balsara = true;          ///< ViscositySwitch 1: Balsara (1995) switch
+  double alpha_cond = 0.25;     ///< ArtCondConstant (relative to the viscosity alpha)
+  double wake_factor = 4.1;     ///< WakeUpFactor (0: no wake-ups)
+  int max_bin_delta = 2;        ///< TimeBinNeighbourMaxDelta
+};
+
+/// Statistics of one force evaluation (this rank).
+struct ForceStats {
+  long long pairs = 0;     ///< pair interactions evaluated
+  double tree_seconds = 0;
+  double loop_seconds = 0;
+};
+
+/// Entropic function, pressure and sound speed of the listed particles from u (first step).
+void init_entropy(particles::ParticleStore& p, const std::vector<std::size_t>& gas, double gamma);
+/// Pressure and sound speed from the current entropic function and density.
+void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>& gas,
+                     double gamma);
+
+/// Flag inactive neighbours of the active particles whose step must be cut short (numerics.md
+/// 5.5): signal speed above wake_factor times their own, or more than max_bin_delta bins above
+/// the active particle's new bin. Uses ti_end_new of the active particles (collective).
+long long flag_wake_ups(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
+                        const std::vector<std::size_t>& active, const SphSettings& s, IntTime now);
+
+/// The force loop at tick now (collective): accelerations, entropy rates, signal speeds, and
+/// the pairwise impulses on velocities and entropic functions.
+ForceStats compute_forces(const mpi::Communicator& comm, const Box& box,
+                          particles::ParticleStore& p, const std::vector<std::size_t>& active,
+                          const SphSettings& s, IntTime now, double tick_length);
+
+}  // namespace gadfly::hydro::sph

@@ -1,0 +1,287 @@
+// The SPH scheme: entropy formulation with grad-h terms (Springel & Hernquist 2002, number-
+// density constraint of Hopkins 2013), Monaghan (1997) signal-velocity viscosity with the
+// Balsara (1995) switch, Price (2008) artificial conduction with GIZMO's pressure-jump signal
+// speed (numerics.md 3.1-3.4), evaluated once per pair and applied to both particles.
+#include "gadfly/hydro/sph/sph_force.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "gadfly/kernels/kernels.hpp"
+#include "gadfly/mpi/import_export.hpp"
+#include "gadfly/time/pair_schedule.hpp"
+#include "gadfly/tree/octree.hpp"
+
+namespace gadfly::hydro::sph {
+namespace {
+
+using Kernel = kernels::DefaultKernel<kDim>;
+
+time::StepSchedule schedule_of(const particles::ParticleStore& p, std::size_t i) {
+  time::StepSchedule s;
+  s.begin = p.ti_begin[i];
+  s.end_sched = p.time_bin[i] == 0 ? p.ti_begin[i] : p.ti_begin[i] + (IntTime(1) << p.time_bin[i]);
+  s.wake = p.ti_wake[i];
+  s.end = p.ti_end[i];
+  s.end_new = p.ti_end_new[i];
+  return s;
+}
+
+// What a pair needs of one side.
+struct Side {
+  Vec3 pos, vel;
+  double radius;  // the kernel support H (the import/export engine reads .radius)
+  double mass, rho, pressure, c, omega, zeta, balsara, entropy;
+  ParticleId id;
+  time::StepSchedule sched;
+};
+
+Side side_of(const particles::ParticleStore& p, std::size_t i) {
+  Side s;
+  s.pos = p.pos[i];
+  s.vel = p.vel_pred[i];
+  s.radius = p.hsml[i];
+  s.mass = p.mass[i];
+  s.rho = p.rho[i];
+  s.pressure = p.pressure[i];
+  s.c = p.sound_speed[i];
+  s.omega = p.omega[i];
+  // zeta_i = -f_i H_i / (D omega_i) d rho_i / d H_i with omega_i = N_i / (V_D H^D)
+  // (numerics.md 2.4, Hopkins 2013); f_ij = 1 + zeta_i / m_j.
+  const double omega_i = p.num_ngb[i] / (kernels::kUnitBallVolume<kDim> * std::pow(s.radius, kDim));
+  s.zeta = -p.omega[i] * s.radius / (kDim * omega_i) * p.drho_dh[i];
+  s.balsara = p.balsara[i];
+  s.entropy = p.entropy_pred[i];
+  s.id = p.id[i];
+  s.sched = schedule_of(p, i);
+  return s;
+}
+
+// Rates of one pair: acceleration of i (a_j = -a_i m_i / m_j), entropy rates of both sides.
+struct PairRates {
+  Vec3 acc_i{0, 0, 0};
+  double dA_i = 0, dA_j = 0;
+  double vsig = 0;
+};
+
+template <bool kBalsara, bool kConduction>
+PairRates pair_rates(const Side& a, const Side& b, const Vec3& dx, double r, const SphSettings& s) {
+  PairRates out;
+  double w, dw;
+  double dWi = 0, dWj = 0;
+  if (r < a.radius) {
+    Kernel::eval(r / a.radius, w, dw);
+    dWi = Kernel::kNorm * dw / std::pow(a.radius, kDim + 1);
+  }
+  if (r < b.radius) {
+    Kernel::eval(r / b.radius, w, dw);
+    dWj = Kernel::kNorm * dw / std::pow(b.radius, kDim + 1);
+  }
+  const double dWbar = 0.5 * (dWi + dWj);  // d W_bar / d r < 0
+  const Vec3 vij{a.vel[0] - b.vel[0], a.vel[1] - b.vel[1], a.vel[2] - b.vel[2]};
+  const double xv = dx[0] * vij[0] + dx[1] * vij[1] + dx[2] * vij[2];
+  const double wij = xv < 0 ? xv / r : 0.0;  // numerics.md 3.2
+  out.vsig = a.c + b.c - 3 * wij;
+  double visc = 0;
+  if (wij < 0) {
+    const double fb = kBalsara ? 0.5 * (a.balsara + b.balsara) : 1.0;
+    visc = -0.5 * s.alpha_visc * out.vsig * wij / (0.5 * (a.rho + b.rho)) * fb;  // Pi_ij >= 0
+  }
+  const double fij = 1 + a.zeta / b.mass, fji = 1 + b.zeta / a.mass;
+  // dv_i/dt = -m_j [f_ij P_i/rho_i^2 dW_i + f_ji P_j/rho_j^2 dW_j + Pi dW_bar] x_hat (eq. 3.1)
+  const double scal = -b.mass * (fij * a.pressure / (a.rho * a.rho) * dWi +
+                                 fji * b.pressure / (b.rho * b.rho) * dWj + visc * dWbar) / r;
+  for (int d = 0; d < 3; ++d) out.acc_i[d] = scal * dx[d];
+  // Viscous heating, half to each side: dA_i/dt = (gamma-1)/(2 rho_i^(gamma-1)) m_j Pi v.dW.
+  const double heat = 0.5 * visc * dWbar * xv / r;  // >= 0 per unit mass of the partner
+  const double gm1 = s.gamma - 1;
+  out.dA_i = gm1 * std::pow(a.rho, -gm1) * b.mass * heat;
+  out.dA_j = gm1 * std::pow(b.rho, -gm1) * a.mass * heat;
+  if constexpr (kConduction) {
+    // du_i/dt = m_j/rho_bar alpha_u v_u (u_i - u_j) dW_bar (Price 2008; numerics.md 3.4 (c)).
+    const double psum = a.pressure + b.pressure;
+    if (psum > 0) {
+      const double vu = out.vsig * std::fabs(a.pressure - b.pressure) / psum;
+      const double ui = a.pressure / (gm1 * a.rho), uj = b.pressure / (gm1 * b.rho);
+      const double k = s.alpha_cond * s.alpha_visc * vu * (ui - uj) * dWbar / (0.5 * (a.rho + b.rho));
+      out.dA_i += gm1 * std::pow(a.rho, -gm1) * b.mass * k;
+      out.dA_j -= gm1 * std::pow(b.rho, -gm1) * a.mass * k;
+    }
+  }
+  return out;
+}
+
+// Impulses of one query against the local particles (and those applied to them).
+struct ForceResult {
+  Vec3 dv{0, 0, 0}, dv_prepaid{0, 0, 0}, acc{0, 0, 0};
+  double dA = 0, dA_prepaid = 0, dAdt = 0, vsig = 0;
+  long long pairs = 0;
+  void add(const ForceResult& o) {
+    for (int d = 0; d < 3; ++d) {
+      dv[d] += o.dv[d];
+      dv_prepaid[d] += o.dv_prepaid[d];
+      acc[d] += o.acc[d];
+    }
+    dA += o.dA;
+    dA_prepaid += o.dA_prepaid;
+    dAdt += o.dAdt;
+    vsig = std::max(vsig, o.vsig);
+    pairs += o.pairs;
+  }
+};
+
+template <bool kBalsara, bool kConduction>
+ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
+                      const std::vector<std::size_t>& active, const SphSettings& s, IntTime now,
+                      double tick) {
+  ForceStats stats;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t n_gas = p.n_gas();
+  tree::Octree<kDim> tree(p.pos.data(), n_gas, box);
+  tree.update_hmax(p.hsml.data());
+  std::vector<Vec3> gas_pos(p.pos.begin(), p.pos.begin() + n_gas);
+  const auto extents = mpi::DomainExtents::gather(comm, gas_pos, &p.hsml, box);
+  const auto t1 = std::chrono::steady_clock::now();
+  stats.tree_seconds = std::chrono::duration<double>(t1 - t0).count();
+
+  // Accumulators of the active particles start from zero; inactive ones keep their estimates.
+  for (std::size_t i : active) {
+    p.acc_hydro[i] = {0, 0, 0};
+    p.dentropy_dt[i] = 0;
+    p.prepaid_vel[i] = {0, 0, 0};
+    p.prepaid_entropy[i] = 0;
+    p.vsig_max[i] = 2 * p.sound_speed[i];
+  }
+  const double half_tick = 0.5 * tick;
+  mpi::import_export<Side, ForceResult>(
+      comm, extents, box, active, [&](std::size_t i) { return side_of(p, i); },
+      [&](const Side& a) {
+        ForceResult res;
+        const bool a_active = a.sched.end == now;
+        tree.for_each_symmetric(a.pos, a.radius, [&](std::size_t j, const Vec3& dx, double r2) {
+          if (p.id[j] == a.id || r2 == 0) return;
+          const bool j_active = p.ti_end[j] == now;
+          // Each pair once: an active pair by its lower ID, a mixed pair by the active side.
+          if (j_active && a_active && p.id[j] < a.id) return;
+          const Side b = side_of(p, j);
+          const double r = std::sqrt(r2);
+          const PairRates pr = pair_rates<kBalsara, kConduction>(a, b, dx, r, s);
+          const time::PairWeight w = time::pair_weight(a.sched, b.sched, now);
+          const double wt = w.weight2 * half_tick, wp = w.prepaid2 * half_tick;
+          const double mratio = a.mass / b.mass;
+          for (int d = 0; d < 3; ++d) {
+            res.dv[d] += pr.acc_i[d] * wt;
+            res.dv_prepaid[d] += pr.acc_i[d] * wp;
+            res.acc[d] += pr.acc_i[d];
+            p.vel[j][d] -= pr.acc_i[d] * mratio * wt;
+            p.prepaid_vel[j][d] -= pr.acc_i[d] * mratio * wp;
+          }
+          res.dA += pr.dA_i * wt;
+          res.dA_prepaid += pr.dA_i * wp;
+          res.dAdt += pr.dA_i;
+          res.vsig = std::max(res.vsig, pr.vsig);
+          ++res.pairs;
+          p.entropy[j] += pr.dA_j * wt;
+          p.prepaid_entropy[j] += pr.dA_j * wp;
+          if (j_active) {  // estimates for the prediction are kept for active particles only
+            for (int d = 0; d < 3; ++d) p.acc_hydro[j][d] -= pr.acc_i[d] * mratio;
+            p.dentropy_dt[j] += pr.dA_j;
+            p.vsig_max[j] = std::max(p.vsig_max[j], pr.vsig);
+          }
+        });
+        return res;
+      },
+      [&](std::size_t i, const ForceResult& r) {
+        for (int d = 0; d < 3; ++d) {
+          p.vel[i][d] += r.dv[d];
+          p.prepaid_vel[i][d] += r.dv_prepaid[d];
+          p.acc_hydro[i][d] += r.acc[d];
+        }
+        p.entropy[i] += r.dA;
+        p.prepaid_entropy[i] += r.dA_prepaid;
+        p.dentropy_dt[i] += r.dAdt;
+        p.vsig_max[i] = std::max(p.vsig_max[i], r.vsig);
+        stats.pairs += r.pairs;
+      },
+      /*symmetric=*/true);
+  stats.loop_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  return stats;
+}
+
+}  // namespace
+
+void init_entropy(particles::ParticleStore& p, const std::vector<std::size_t>& gas, double gamma) {
+  for (std::size_t i : gas) {
+    p.entropy[i] = (gamma - 1) * p.u[i] / std::pow(p.rho[i], gamma - 1);
+    p.entropy_pred[i] = p.entropy[i];
+  }
+  update_pressure(p, gas, gamma);
+}
+
+void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>& gas,
+                     double gamma) {
+  for (std::size_t i : gas) {
+    p.pressure[i] = p.entropy_pred[i] * std::pow(p.rho[i], gamma);
+    p.sound_speed[i] = std::sqrt(gamma * p.pressure[i] / p.rho[i]);
+    // Balsara (1995) switch with the regulariser 1e-4 c/H (numerics.md 3.2).
+    const double div = std::fabs(p.div_v[i]);
+    const Vec3& w = p.curl_v[i];
+    const double curl = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    p.balsara[i] = div / (div + curl + 1e-4 * p.sound_speed[i] / p.hsml[i]);
+  }
+}
+
+long long flag_wake_ups(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
+                        const std::vector<std::size_t>& active, const SphSettings& s, IntTime now) {
+  if (s.wake_factor <= 0) return 0;
+  const std::size_t n_gas = p.n_gas();
+  tree::Octree<kDim> tree(p.pos.data(), n_gas, box);
+  tree.update_hmax(p.hsml.data());
+  std::vector<Vec3> gas_pos(p.pos.begin(), p.pos.begin() + n_gas);
+  const auto extents = mpi::DomainExtents::gather(comm, gas_pos, &p.hsml, box);
+  struct Query {
+    Vec3 pos, vel;
+    double radius, c;  // radius: H_i
+    int new_bin;
+  };
+  long long flagged = 0;
+  mpi::import_export<Query, int>(
+      comm, extents, box, active,
+      [&](std::size_t i) {
+        int bin = 0;
+        for (IntTime step = p.ti_end_new[i] - now; step > 1; step >>= 1) ++bin;
+        return Query{p.pos[i], p.vel_pred[i], p.hsml[i], p.sound_speed[i], bin};
+      },
+      [&](const Query& q) {
+        tree.for_each_symmetric(q.pos, q.radius, [&](std::size_t j, const Vec3& dx, double r2) {
+          if (p.ti_end[j] == now || r2 == 0) return;  // active: nothing to cut short
+          const double r = std::sqrt(r2);
+          const Vec3& vj = p.vel_pred[j];
+          const double xv = dx[0] * (q.vel[0] - vj[0]) + dx[1] * (q.vel[1] - vj[1]) +
+                            dx[2] * (q.vel[2] - vj[2]);
+          const double vsig = q.c + p.sound_speed[j] - 3 * std::min(0.0, xv / r);
+          // Saitoh & Makino (2009) signal-speed criterion and the SWIFT bin rule (numerics 5.5).
+          if (vsig > s.wake_factor * p.vsig_max[j] || p.time_bin[j] > q.new_bin + s.max_bin_delta)
+            p.wake_flag[j] = 1;
+        });
+        return 0;
+      },
+      [&](std::size_t, const int&) {}, /*symmetric=*/true);
+  for (std::size_t j = 0; j < n_gas; ++j) flagged += p.wake_flag[j];
+  return comm.sum(flagged);
+}
+
+ForceStats compute_forces(const mpi::Communicator& comm, const Box& box,
+                          particles::ParticleStore& p, const std::vector<std::size_t>& active,
+                          const SphSettings& s, IntTime now, double tick_length) {
+  const bool cond = s.alpha_cond > 0;
+  if (s.balsara)
+    return cond ? force_loop<true, true>(comm, box, p, active, s, now, tick_length)
+                : force_loop<true, false>(comm, box, p, active, s, now, tick_length);
+  return cond ? force_loop<false, true>(comm, box, p, active, s, now, tick_length)
+              : force_loop<false, false>(comm, box, p, active, s, now, tick_length);
+}
+
+}  // namespace gadfly::hydro::sph
