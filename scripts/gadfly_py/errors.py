@@ -20,7 +20,8 @@ import numpy as np
 
 __all__ = ["bin_edges", "binned_mean", "l1_binned", "l1_particles", "sod_l1",
            "periodic_offsets", "radial_profile", "peak_radius", "sedov_density_l1",
-           "sector_index", "shock_radius_scatter", "density_scatter_near_peak"]
+           "sector_index", "shock_radius_scatter", "density_scatter_near_peak",
+           "sector_density_scatter", "shock_edge_radius"]
 
 #: Default Sod L1 window and bin width for the 3D tube (numerics.md 8.1, brief).
 SOD_RANGE = (0.70, 1.40)
@@ -159,6 +160,24 @@ def peak_radius(r, rho, r_max: float, nbins: int = 64, refine: bool = True) -> f
     return float(c[i] + 0.5 * dr * (y0 - y2) / den)
 
 
+def shock_edge_radius(r, rho, r_max: float, nbins: int = 64, rho0: float = 1.0) -> float:
+    """Outer half-maximum radius: where the binned density falls through (peak + rho0)/2
+    outside its maximum (linear interpolation between bin centres).  Less biased than the
+    peak radius for a sharp shock, where the maximum bin lies inside the discontinuity."""
+    c, m, n = radial_profile(r, rho, r_max, nbins)
+    ok = n > 0
+    if not np.any(ok):
+        return math.nan
+    c, m = c[ok], m[ok]
+    i = int(np.argmax(m))
+    level = 0.5 * (m[i] + rho0)
+    below = np.nonzero(m[i:] < level)[0]
+    if len(below) == 0:
+        return math.nan
+    j = i + int(below[0])
+    return float(c[j - 1] + (level - m[j - 1]) * (c[j] - c[j - 1]) / (m[j] - m[j - 1]))
+
+
 def sedov_density_l1(r, rho, exact_rho: Callable, r_s: float, nbins: int = 32,
                      rho0: float = 1.0, mode: str = "centre") -> Dict[str, float]:
     """Density-profile L1 inside the analytic shock radius ``r_s``, in units of rho0.
@@ -202,6 +221,30 @@ def shock_radius_scatter(d, rho, r_max: float, nbins: int = 64, n_phi: int = 8,
     rms = float(np.sqrt(np.mean((good - mean) ** 2))) if len(good) else math.nan
     return {"mean": mean, "rms": rms, "scatter": rms / mean if mean else math.nan,
             "radii": radii}
+
+
+def sector_density_scatter(d, rho, r_lo: float, r_hi: float, nbins: int = 3, n_phi: int = 8,
+                           n_theta: int = 4) -> float:
+    """Angular asymmetry: in each radial bin of [r_lo, r_hi), the rms over angular sectors of
+    the sector-mean density divided by the bin mean, averaged over the radial bins.  Unlike
+    :func:`density_scatter_near_peak` it does not count the radial gradient inside a bin."""
+    d = np.asarray(d, dtype=np.float64)
+    rho = np.asarray(rho, dtype=np.float64)
+    r = np.sqrt(np.sum(d * d, axis=1))
+    sec, ns = sector_index(d, n_phi, n_theta)
+    ib = np.floor((r - r_lo) / (r_hi - r_lo) * nbins).astype(np.int64)
+    ok = (ib >= 0) & (ib < nbins)
+    key = ib[ok] * ns + sec[ok]
+    cnt = np.bincount(key, minlength=nbins * ns).reshape(nbins, ns)
+    tot = np.bincount(key, weights=rho[ok], minlength=nbins * ns).reshape(nbins, ns)
+    vals = []
+    for b in range(nbins):
+        good = cnt[b] > 0
+        if np.count_nonzero(good) < 2:
+            continue
+        means = tot[b, good] / cnt[b, good]
+        vals.append(np.std(means) / np.mean(means))
+    return float(np.mean(vals)) if vals else math.nan
 
 
 def density_scatter_near_peak(r, rho, r_peak: float, half_width: float,
