@@ -18,14 +18,14 @@ smoothing length near the shock, if ``SmoothingLength`` is stored), peak_density
 binned density), peak_ratio (/ post-shock rho_2), l1_density, l1p_density (inside R_s, units
 of rho0), shock_scatter (rms/mean of the per-sector peak radii), density_scatter (std/mean
 of rho in radial bins near the peak, includes the radial gradient inside a bin),
-sector_scatter (rms over angular sectors of the sector-mean rho near the peak / mean).  Exit status 1 if a check fails.
+sector_scatter (rms over angular sectors of the sector-mean rho near the peak / mean).
+Exit status 1 if a check fails.
 In-process use: ``check_sedov.check(path, ...)``.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from typing import Optional, Sequence
 
@@ -42,6 +42,7 @@ __all__ = ["measure", "check", "plot", "main"]
 def _params(snap, ics, energy, rho0, gamma, dim, centre):
     info = find_icinfo(snap, ics)
     g = resolve_gamma(snap, info, gamma)
+    source = "ICInfo" if info else "defaults/options"
     dim = int(dim if dim is not None else info.get("Dimension", snap.dimension))
     E = float(energy if energy is not None else info.get("Energy", 1.0))
     r0 = float(rho0 if rho0 is not None else info.get("Rho0", 1.0))
@@ -52,7 +53,7 @@ def _params(snap, ics, energy, rho0, gamma, dim, centre):
     c = np.zeros(3)
     c[:dim] = np.atleast_1d(np.asarray(centre, dtype=float))[:dim]
     p0 = float(info.get("P0", 0.0))
-    return g, dim, E, r0, c, box, p0
+    return g, dim, E, r0, c, box, p0, source
 
 
 def measure(path: str, ics: Optional[str] = None, energy: Optional[float] = None,
@@ -61,7 +62,7 @@ def measure(path: str, ics: Optional[str] = None, energy: Optional[float] = None
             n_phi: int = 8, n_theta: int = 4, periodic: bool = True, mode: str = "centre"):
     """Measure one snapshot; returns (measured dict, data dict for plotting)."""
     snap = read_snapshot(path)
-    g, dim, E, r0, c, box, p0 = _params(snap, ics, energy, rho0, gamma, dim, centre)
+    g, dim, E, r0, c, box, p0, source = _params(snap, ics, energy, rho0, gamma, dim, centre)
     gs = gas_state(snap, g)
     t = snap.time
     if t <= 0:
@@ -73,7 +74,8 @@ def measure(path: str, ics: Optional[str] = None, energy: Optional[float] = None
     rho = gs["rho"]
     vr = np.sum(gs["vel"][:, :dim] * d, axis=1) / np.where(r > 0, r, 1.0)
     r_max = r_max_factor * R
-    m = {"time": t, "gamma": g, "dim": dim, "energy": E, "rho0": r0, "R_exact": R}
+    m = {"time": t, "params_from": source, "gamma": g, "dim": dim, "energy": E, "rho0": r0,
+         "R_exact": R}
     m["R_peak"] = errors.peak_radius(r, rho, r_max, nbins)
     m["radius_error"] = abs(m["R_peak"] / R - 1.0)
     _, mb, nb = errors.radial_profile(r, rho, r_max, nbins)
@@ -107,7 +109,8 @@ def measure(path: str, ics: Optional[str] = None, energy: Optional[float] = None
 
 def check(path: str, max_radius_error=None, max_radius_error_h=None, min_peak_density=None,
           max_l1_density=None, max_angular_scatter=None, max_density_scatter=None,
-          max_sector_scatter=None, asserts: Sequence[str] = (), plot_path: Optional[str] = None, **kwargs) -> CheckResult:
+          max_sector_scatter=None, asserts: Sequence[str] = (), plot_path: Optional[str] = None,
+          **kwargs) -> CheckResult:
     """Measure ``path`` (keywords of :func:`measure`) and apply the tolerances."""
     m, data = measure(path, **kwargs)
     res = CheckResult(measured=m)

@@ -80,6 +80,7 @@ def setup_from_snapshot(snap, ics=None, gamma=None, left=None, right=None, inter
     """:class:`SodSetup` from /ICInfo (see module doc) with explicit overrides."""
     info = find_icinfo(snap, ics)
     g = resolve_gamma(snap, info, gamma)
+    source = "ICInfo" if info else "defaults/options"
     if left is None:
         left = (float(info.get("RhoLeft", 1.0)), 0.0, float(info.get("PressureLeft", 1.0)))
     if right is None:
@@ -89,7 +90,9 @@ def setup_from_snapshot(snap, ics=None, gamma=None, left=None, right=None, inter
     if length is None:
         box = np.atleast_1d(info.get("BoxSides", snap.boxsize)).astype(float)
         length = float(box[0]) if box[0] > 0 else 2.0
-    return SodSetup(left, right, g, interfaces, length, x0)
+    setup = SodSetup(left, right, g, interfaces, length, x0)
+    setup.source = source
+    return setup
 
 
 def _crossing(x, y, level, from_right=True):
@@ -120,7 +123,9 @@ def measure(path: str, ics: Optional[str] = None, gamma: Optional[float] = None,
     def exact(xx):
         return setup.exact(xx, t)
 
-    m = {"time": t, "gamma": setup.gamma, "x_lo": lo, "x_hi": hi}
+    m = {"time": t, "gamma": setup.gamma, "states_from": setup.source,
+         "rho_L": setup.left[0], "P_L": setup.left[2], "rho_R": setup.right[0],
+         "P_R": setup.right[2], "x_lo": lo, "x_hi": hi}
     m.update(errors.sod_l1(x, rho, u, P, exact, (lo, hi), bin_width, rho_ref=setup.left[0],
                            p_ref=setup.left[2], u_ref=rs.u_star if rs.u_star else 1.0,
                            mode=mode))

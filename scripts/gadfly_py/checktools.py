@@ -50,7 +50,7 @@ def find_icinfo(snap: Snapshot, ics: Optional[str] = None) -> Dict[str, object]:
 
 
 def resolve_gamma(snap: Snapshot, info: Dict[str, object], gamma: Optional[float]) -> float:
-    """gamma: explicit value, else ICInfo ``Gamma``, else ``/Parameters/GammaAdiabatic``, else 5/3."""
+    """gamma: explicit value, else ICInfo ``Gamma``, else /Parameters/GammaAdiabatic, else 5/3."""
     if gamma is not None:
         return float(gamma)
     if "Gamma" in info:
@@ -91,11 +91,13 @@ def parse_assert(text: str) -> Tuple[str, str, float]:
 
 @dataclass
 class CheckResult:
-    """Outcome of a checker: ``measured`` values, ``checks`` run and ``failures``."""
+    """Outcome of a checker: ``measured`` values, ``checks`` run and ``failures``; optional
+    ``series`` (column name -> array, e.g. t and M of a time series) printed by report."""
 
     measured: Dict[str, object] = field(default_factory=dict)
     checks: List[str] = field(default_factory=list)
     failures: List[str] = field(default_factory=list)
+    series: Dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def passed(self) -> bool:
@@ -123,14 +125,20 @@ class CheckResult:
             key, op, val = parse_assert(a)
             if key not in self.measured:
                 self.checks.append(a)
-                self.failures.append(f"{a}: unknown key {key!r}; known: "
-                                     f"{', '.join(k for k in self.measured if _scalar(self.measured[k]))}")
+                known = ", ".join(k for k, v in self.measured.items() if _scalar(v))
+                self.failures.append(f"{a}: unknown key {key!r}; known: {known}")
                 continue
             self.require(key, op, val, label=key)
 
     def report(self, title: str) -> str:
         """Table of the measured scalars followed by the check results."""
-        lines = [title, format_table(self.measured)]
+        lines = [title]
+        if self.series:
+            names = list(self.series)
+            lines.append("  " + "".join(f"{n:>12}" for n in names))
+            for row in zip(*(self.series[n] for n in names)):
+                lines.append("  " + "".join(f"{v:12.5g}" for v in row))
+        lines.append(format_table(self.measured))
         for c in self.checks:
             bad = [f for f in self.failures if f.startswith(c)]
             lines.append(f"  {'FAIL' if bad else 'ok  '}  {bad[0] if bad else c}")

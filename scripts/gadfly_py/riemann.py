@@ -240,9 +240,11 @@ class RiemannSolver:
         """Fill the part of the fan on one side of the contact (side -1 left, +1 right)."""
         g = self
         if side < 0:
-            rk, uk, pk, ck, wave, rho_s = self.rho_l, self.u_l, self.p_l, self.c_l, self.left_wave, self.rho_star_l
+            rk, uk, pk, ck = self.rho_l, self.u_l, self.p_l, self.c_l
+            wave, rho_s = self.left_wave, self.rho_star_l
         else:
-            rk, uk, pk, ck, wave, rho_s = self.rho_r, self.u_r, self.p_r, self.c_r, self.right_wave, self.rho_star_r
+            rk, uk, pk, ck = self.rho_r, self.u_r, self.p_r, self.c_r
+            wave, rho_s = self.right_wave, self.rho_star_r
         u_s = self.xi_cl if side < 0 else self.xi_cr
         sp = self.wave_speeds()
         # side * (xi - S) > 0  <=>  xi is beyond the outermost front (unperturbed state).

@@ -204,7 +204,8 @@ class SedovSolution:
     # -- dimensional solution ----------------------------------------------------------------
     def shock_radius(self, t, E: float = 1.0, rho0: float = 1.0):
         """R_s(t) = xi_0 (E t^2 / rho0)^(1/(D+2))."""
-        return self.xi0 * (E * np.asarray(t, dtype=np.float64) ** 2 / rho0) ** (1.0 / (self.dim + 2))
+        t = np.asarray(t, dtype=np.float64)
+        return self.xi0 * (E * t ** 2 / rho0) ** (1.0 / (self.dim + 2))
 
     def shock_speed(self, t, E: float = 1.0, rho0: float = 1.0):
         """dR_s/dt = alpha R_s / t."""
