@@ -17,7 +17,7 @@ Examples::
 
 Measured keys: nsnap, t_first, t_last, M_first, M_last, M_max, sigma, growth_time,
 fit_rms (rms residual of ln M), rate_error (|sigma/sigma_ref - 1|), ref_max_rel, ref_rms_rel
-(|M/M_ref - 1| up to --tmax).  Exit status 1 if a check fails.
+(|M/M_ref - 1| up to --tmax).  Exit status 1 if a check fails, 2 if the input cannot be analysed.
 In-process use: ``check_kh.check(paths_or_dir, ...)``.
 """
 
@@ -155,9 +155,13 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     """Command-line entry point; returns the exit status."""
     a = build_parser().parse_args(argv)
-    res = check(a.inputs, a.base, tuple(a.fit_window), a.reference_rate, a.reference_time,
-                a.max_rate_error, a.reference_table, a.max_reference_error, a.tmax, a.asserts,
-                a.plot, a.write_reference)
+    try:
+        res = check(a.inputs, a.base, tuple(a.fit_window), a.reference_rate, a.reference_time,
+                    a.max_rate_error, a.reference_table, a.max_reference_error, a.tmax, a.asserts,
+                    a.plot, a.write_reference)
+    except (ValueError, FileNotFoundError, KeyError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     print(res.report(f"KH check: {' '.join(a.inputs)}"))
     return 0 if res.passed else 1
 

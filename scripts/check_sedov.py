@@ -19,7 +19,7 @@ binned density), peak_ratio (/ post-shock rho_2), l1_density, l1p_density (insid
 of rho0), shock_scatter (rms/mean of the per-sector peak radii), density_scatter (std/mean
 of rho in radial bins near the peak, includes the radial gradient inside a bin),
 sector_scatter (rms over angular sectors of the sector-mean rho near the peak / mean).
-Exit status 1 if a check fails.
+Exit status 1 if a check fails, 2 if the input cannot be analysed.
 In-process use: ``check_sedov.check(path, ...)``.
 """
 
@@ -192,12 +192,16 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     """Command-line entry point; returns the exit status."""
     a = build_parser().parse_args(argv)
-    res = check(a.snapshot, a.max_radius_error, a.max_radius_error_h, a.min_peak_density,
-                a.max_l1_density, a.max_angular_scatter, a.max_density_scatter,
-                a.max_sector_scatter, a.asserts,
-                a.plot, ics=a.ics, energy=a.energy, rho0=a.rho0, gamma=a.gamma, dim=a.dim,
-                centre=a.centre, nbins=a.nbins, n_phi=a.sectors[0], n_theta=a.sectors[1],
-                periodic=not a.no_periodic, mode=a.exact_mode)
+    try:
+        res = check(a.snapshot, a.max_radius_error, a.max_radius_error_h, a.min_peak_density,
+                    a.max_l1_density, a.max_angular_scatter, a.max_density_scatter,
+                    a.max_sector_scatter, a.asserts,
+                    a.plot, ics=a.ics, energy=a.energy, rho0=a.rho0, gamma=a.gamma, dim=a.dim,
+                    centre=a.centre, nbins=a.nbins, n_phi=a.sectors[0], n_theta=a.sectors[1],
+                    periodic=not a.no_periodic, mode=a.exact_mode)
+    except (ValueError, FileNotFoundError, KeyError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     print(res.report(f"Sedov check: {a.snapshot}"))
     return 0 if res.passed else 1
 

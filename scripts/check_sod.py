@@ -18,7 +18,7 @@ Measured keys (usable with ``--assert``): time, l1_density, l1_velocity, l1_pres
 in units of rho_L, u*, P_L), l1p_* (per particle), p_star, u_star and p_star_error,
 u_star_error (relative, median over the plateau), plateau_u_dev (max |<u>_bin/u* - 1|),
 plateau_p_dev (max |<P>_bin/P* - 1|, the contact blip), shock_x, shock_offset, contact_x,
-contact_offset (measured - exact positions).  Exit status 1 if a check fails.
+contact_offset (measured - exact positions).  Exit status 1 if a check fails, 2 if the input cannot be analysed.
 In-process use: ``check_sod.check(path, ...)`` returns a :class:`CheckResult`.
 """
 
@@ -260,11 +260,15 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     """Command-line entry point; returns the exit status."""
     a = build_parser().parse_args(argv)
-    res = check(a.snapshot, a.max_l1_density, a.max_l1_velocity, a.max_l1_pressure,
-                a.max_plateau_error, a.max_shock_offset, a.asserts, a.plot, ics=a.ics,
-                gamma=a.gamma, left=a.left, right=a.right, interfaces=a.interfaces,
-                length=a.length, x0=a.x0, x_range=a.x_range, bin_width=a.bin_width,
-                mode=a.exact_mode)
+    try:
+        res = check(a.snapshot, a.max_l1_density, a.max_l1_velocity, a.max_l1_pressure,
+                    a.max_plateau_error, a.max_shock_offset, a.asserts, a.plot, ics=a.ics,
+                    gamma=a.gamma, left=a.left, right=a.right, interfaces=a.interfaces,
+                    length=a.length, x0=a.x0, x_range=a.x_range, bin_width=a.bin_width,
+                    mode=a.exact_mode)
+    except (ValueError, FileNotFoundError, KeyError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     print(res.report(f"Sod check: {a.snapshot}"))
     return 0 if res.passed else 1
 
