@@ -17,7 +17,8 @@ Examples::
 
 Measured keys: nsnap, t_first, t_last, M_first, M_last, M_max, sigma, growth_time,
 fit_rms (rms residual of ln M), rate_error (|sigma/sigma_ref - 1|), ref_max_rel, ref_rms_rel
-(|M/M_ref - 1| up to --tmax).  Exit status 1 if a check fails, 2 if the input cannot be analysed.
+(|M/M_ref - 1| up to --tmax).
+Exit status 1 if a check fails, 2 if the input cannot be analysed.
 In-process use: ``check_kh.check(paths_or_dir, ...)``.
 """
 

@@ -18,7 +18,8 @@ Measured keys (usable with ``--assert``): time, l1_density, l1_velocity, l1_pres
 in units of rho_L, u*, P_L), l1p_* (per particle), p_star, u_star and p_star_error,
 u_star_error (relative, median over the plateau), plateau_u_dev (max |<u>_bin/u* - 1|),
 plateau_p_dev (max |<P>_bin/P* - 1|, the contact blip), shock_x, shock_offset, contact_x,
-contact_offset (measured - exact positions).  Exit status 1 if a check fails, 2 if the input cannot be analysed.
+contact_offset (measured - exact positions).
+Exit status 1 if a check fails, 2 if the input cannot be analysed.
 In-process use: ``check_sod.check(path, ...)`` returns a :class:`CheckResult`.
 """
 
