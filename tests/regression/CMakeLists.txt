@@ -1,0 +1,105 @@
+# Regression tests: ctest runs the real gadfly executable on small problems (ICs made by ics/)
+# and a Python checker asserts the result (DESIGN.md 12). Every run writes below
+# ${CMAKE_CURRENT_BINARY_DIR}/<test>, never into the source tree. The drivers get the MPI
+# launcher and its flags as arguments and print the figures they measure (ctest -V shows them).
+#
+# Labels: regression (runs), regression;errors (bad input), formats (tests/formats).
+if(NOT Python3_EXECUTABLE)
+  message(STATUS "regression tests: no Python 3 interpreter, not registered")
+  return()
+endif()
+if(NOT GADFLY_DIM EQUAL 3)
+  # The ICs and the analytic figures below are 3D.
+  message(STATUS "regression tests: GADFLY_DIM=${GADFLY_DIM}, registered only for 3D builds")
+  return()
+endif()
+
+string(REPLACE ";" " " GADFLY_REG_MPIEXEC "${GADFLY_MPIEXEC}")
+string(REPLACE ";" " " GADFLY_REG_MPIEXEC_FLAGS "${GADFLY_MPIEXEC_FLAGS}")
+set(GADFLY_REG_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+# gadfly_regression(NAME name SCRIPT file.py [NP n] [LABELS ...] [WORKDIR dir] [ARGS ...]
+#                   [FIXTURES_SETUP ...] [FIXTURES_REQUIRED ...] [TIMEOUT s])
+function(gadfly_regression)
+  cmake_parse_arguments(R "" "NAME;SCRIPT;NP;WORKDIR;TIMEOUT;DIR"
+                        "LABELS;ARGS;FIXTURES_SETUP;FIXTURES_REQUIRED" ${ARGN})
+  if(NOT R_NP)
+    set(R_NP 1)
+  endif()
+  if(NOT R_LABELS)
+    set(R_LABELS regression)
+  endif()
+  if(NOT R_WORKDIR)
+    set(R_WORKDIR ${CMAKE_CURRENT_BINARY_DIR}/${R_NAME})
+  endif()
+  if(NOT R_TIMEOUT)
+    set(R_TIMEOUT 300)
+  endif()
+  if(NOT R_DIR)
+    set(R_DIR ${GADFLY_REG_DIR})
+  endif()
+  add_test(NAME ${R_NAME}
+           COMMAND ${Python3_EXECUTABLE} ${R_DIR}/${R_SCRIPT}
+                   --gadfly $<TARGET_FILE:gadfly>
+                   --mpiexec "${GADFLY_REG_MPIEXEC}"
+                   "--mpiexec-flags=${GADFLY_REG_MPIEXEC_FLAGS}"
+                   --source-dir ${CMAKE_SOURCE_DIR}
+                   --workdir ${R_WORKDIR}
+                   ${R_ARGS}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(${R_NAME} PROPERTIES
+    LABELS "${R_LABELS}" PROCESSORS ${R_NP} TIMEOUT ${R_TIMEOUT}
+    ENVIRONMENT "${GADFLY_MPI_ENV};PYTHONPATH=${GADFLY_REG_DIR}:${CMAKE_SOURCE_DIR}/scripts:${CMAKE_SOURCE_DIR}/ics;PYTHONDONTWRITEBYTECODE=1")
+  if(R_FIXTURES_SETUP)
+    set_tests_properties(${R_NAME} PROPERTIES FIXTURES_SETUP "${R_FIXTURES_SETUP}")
+  endif()
+  if(R_FIXTURES_REQUIRED)
+    set_tests_properties(${R_NAME} PROPERTIES FIXTURES_REQUIRED "${R_FIXTURES_REQUIRED}")
+  endif()
+endfunction()
+
+# 1. Density of a 16^3 cubic lattice (rho = 1) on 1, 2 and 3 ranks. The tolerances are those
+#    of the cubic spline M4: the other kernels have other lattice errors.
+if(GADFLY_KERNEL STREQUAL "CUBIC")
+  foreach(np 1 2 3)
+    gadfly_regression(NAME regression.lattice_density.np${np} SCRIPT lattice_density.py
+                      NP ${np} ARGS --np ${np})
+  endforeach()
+endif()
+
+# 2. Rank independence of Density and SmoothingLength: ICs, runs on 1/2/3 ranks, comparison,
+#    chained with fixtures (the comparison runs after the three runs, the runs after the ICs).
+foreach(ics plummer lattice)
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/regression.rank_independence.${ics})
+  gadfly_regression(NAME regression.rank_independence.${ics}.ics SCRIPT rank_independence.py
+                    WORKDIR ${dir} ARGS ics --ics ${ics}
+                    FIXTURES_SETUP rankindep_${ics}_ics)
+  set(runs)
+  foreach(np 1 2 3)
+    gadfly_regression(NAME regression.rank_independence.${ics}.np${np} SCRIPT rank_independence.py
+                      NP ${np} WORKDIR ${dir} ARGS run --ics ${ics} --np ${np}
+                      FIXTURES_REQUIRED rankindep_${ics}_ics
+                      FIXTURES_SETUP rankindep_${ics}_np${np})
+    list(APPEND runs rankindep_${ics}_np${np})
+  endforeach()
+  gadfly_regression(NAME regression.rank_independence.${ics}.compare SCRIPT rank_independence.py
+                    WORKDIR ${dir} ARGS compare --ics ${ics}
+                    FIXTURES_REQUIRED rankindep_${ics}_ics ${runs})
+endforeach()
+
+# 3. Ballistic drift in a periodic 2 x 1 x 0.5 box, on 1 and 3 ranks (one driver).
+gadfly_regression(NAME regression.ballistic_drift SCRIPT ballistic_drift.py NP 3)
+
+# 4. TimeMax = TimeBegin with gas: exactly one snapshot, exit 0 (2 ranks).
+gadfly_regression(NAME regression.single_snapshot SCRIPT single_snapshot.py NP 2 ARGS --np 2)
+
+# 5. Bad input on 2 ranks: one table-driven pytest file, split by group so ctest -j can overlap.
+foreach(group params ics cmdline)
+  gadfly_regression(NAME regression.errors.${group} SCRIPT run_errors.py NP 2
+                    LABELS "regression;errors" ARGS --group ${group})
+endforeach()
+
+# 6. Snapshot formats (yt, pynbody, h5py profile, multi-file, output list): tests/formats.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/../formats/CMakeLists.txt)
+  add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../formats ${CMAKE_CURRENT_BINARY_DIR}/../formats)
+endif()
