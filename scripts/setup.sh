@@ -37,7 +37,7 @@ fi
 
 # Python: use the first interpreter that has (or can be given) numpy, h5py, matplotlib, pytest.
 PY=python3
-have_py_modules() { "$1" -c "import numpy, h5py, matplotlib, pytest" >/dev/null 2>&1; }
+have_py_modules() { "$1" -c "import numpy, h5py, matplotlib, pytest, yt, pynbody" >/dev/null 2>&1; }
 if ! have_py_modules "$PY"; then
   echo "setup: installing Python packages from scripts/requirements.txt"
   if ! "$PY" -m pip install -q -r "$ROOT/scripts/requirements.txt" 2>/dev/null; then

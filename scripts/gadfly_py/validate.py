@@ -87,6 +87,13 @@ def check_file(path: str, flavour: str = "gadget") -> List[str]:
         box = np.atleast_1d(np.asarray(h.attrs.get("BoxSize", 0.0), dtype=np.float64))
         if "Parameters" in f and "BoxSize" in f["Parameters"].attrs:
             pb = np.atleast_1d(np.asarray(f["Parameters"].attrs["BoxSize"], dtype=np.float64))
+            if pb.size != 1 and "Code_Name" in h.attrs:
+                # yt merges /Parameters over the header and needs a scalar BoxSize there.
+                p.append(f"{path}: /Parameters/BoxSize has {pb.size} values; yt needs a scalar "
+                         "(the three sides belong in /Parameters/BoxSizeSides)")
+            if "BoxSizeSides" in f["Parameters"].attrs:
+                pb = np.atleast_1d(np.asarray(f["Parameters"].attrs["BoxSizeSides"],
+                                              dtype=np.float64))
             if pb.size == 3:
                 if box.size == 1 and not np.isclose(box[0], pb.max()):
                     p.append(f"{path}: Header/BoxSize {box[0]} is not the largest side of "

@@ -13,7 +13,7 @@ std::vector<std::pair<std::string, std::string>> build_configuration() {
       {"GADFLY_DIM", std::to_string(kDim)},
       {"GADFLY_DOUBLE", kDoublePrecision ? "ON" : "OFF"},
       {"GADFLY_KERNEL", std::string(kKernelName)},
-      {"GADFLY_HYDRO", "NONE"},
+      {"GADFLY_HYDRO", std::string(kHydroName)},
       {"GADFLY_BUILD_TYPE", std::string(kBuildType)},
   };
 }

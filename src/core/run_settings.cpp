@@ -1,6 +1,7 @@
 #include "gadfly/core/run_settings.hpp"
 
 #include "gadfly/hydro/h_solver.hpp"
+#include "gadfly/kernels/kernels.hpp"
 
 namespace gadfly {
 
@@ -35,6 +36,9 @@ RunSettings read_run_settings(const params::ParameterSet& p) {
 DensitySettings read_density_settings(const params::ParameterSet& p) {
   DensitySettings s;
   s.des_num_ngb = p.get_double("DesNumNgb");
+  if (s.des_num_ngb <= 0)
+    s.des_num_ngb = kernels::recommended_neighbours<kernels::DefaultKernel<kDim>>(
+        config::kHydro == config::HydroKind::MFM);
   const double dev = p.get_double("MaxNumNgbDeviation");
   s.max_num_ngb_deviation = dev > 0 ? dev : hydro::default_ngb_tolerance(s.des_num_ngb);
   s.max_hsml = p.get_double("MaxHsml");

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "gadfly/build_config.hpp"
 #include "gadfly/core/config_info.hpp"
 #include "gadfly/core/error.hpp"
 #include "gadfly/io/ic_reader.hpp"
@@ -49,6 +50,10 @@ Simulation::Simulation(const mpi::Communicator& comm, params::ParameterSet param
   sph_settings_.wake_factor = params_.get_double("WakeUpFactor");
   sph_settings_.max_bin_delta = static_cast<int>(params_.get_int("TimeBinNeighbourMaxDelta"));
   courant_fac_ = params_.get_double("CourantFac");
+  log::info("HYDRO: " + std::string(config::kHydroName) + " with the " +
+            std::string(config::kKernelName) + " kernel, DesNumNgb " +
+            std::to_string(density_settings_.des_num_ngb) +
+            (params_.get_double("DesNumNgb") > 0 ? "" : " (the kernel's recommended number)"));
   wall_start_ = log::wall_seconds();
   last_step_wall_ = wall_start_;
 }

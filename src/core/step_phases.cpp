@@ -43,7 +43,8 @@ void Simulation::close_segment() {
   wake_up_neighbours();
   compute_hydro_forces();
   finish_step();
-  log_step();
+  // No progress line: this completes the sync point whose line was printed when it was reached
+  // (the pairs paid their arrears then, and their first half-kicks now).
 }
 
 IntTime Simulation::find_next_sync_point() const {

@@ -168,18 +168,18 @@ FileHeader parse_file_impl(const std::string& path, int k, int dim, IcHeader& me
       bad(path, "Header/Dimension = " + std::to_string(d[0]) + " but this build is " +
                     std::to_string(dim) + "-dimensional (GADFLY_DIM)");
   }
-  // Box: /Parameters/BoxSize[3] (our own snapshots keep the three sides there) wins over the
-  // scalar Header/BoxSize, which for a non-cubic box holds only the largest side.
+  // Box: three sides in /Parameters (BoxSizeSides in gadfly snapshots, BoxSize[3] in ICs made
+  // by ics/) win over the scalar Header/BoxSize, which for a non-cubic box is the largest side.
   if (h5::has_object(file.get(), "Parameters")) {
     h5::H5Handle params = h5::open_group(file.get(), "Parameters");
-    if (h5::has_attribute(params.get(), "BoxSize")) {
-      h5::ObjectShape s = h5::attribute_shape(params.get(), "BoxSize");
-      if (s.type_class == H5T_FLOAT || s.type_class == H5T_INTEGER) {
-        std::vector<double> b = h5::read_attribute_doubles(params.get(), "BoxSize");
-        if (b.size() == 3 && (b[0] > 0 || b[1] > 0 || b[2] > 0)) {
-          merged.box_sides = Vec3{b[0], b[1], b[2]};
-          merged.box_source = quoted(path) + " /Parameters/BoxSize";
-        }
+    for (const char* name : {"BoxSize", "BoxSizeSides"}) {
+      if (!h5::has_attribute(params.get(), name)) continue;
+      h5::ObjectShape s = h5::attribute_shape(params.get(), name);
+      if (s.type_class != H5T_FLOAT && s.type_class != H5T_INTEGER) continue;
+      std::vector<double> b = h5::read_attribute_doubles(params.get(), name);
+      if (b.size() == 3 && (b[0] > 0 || b[1] > 0 || b[2] > 0)) {
+        merged.box_sides = Vec3{b[0], b[1], b[2]};
+        merged.box_source = quoted(path) + " /Parameters/" + name;
       }
     }
   }

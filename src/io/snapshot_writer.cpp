@@ -174,8 +174,11 @@ void write_parameters(hid_t file, const SnapshotSpec& spec, const HeaderValues& 
   attrs.erase(std::remove_if(attrs.begin(), attrs.end(),
                              [](const Attribute& a) { return a.name == "BoxSize"; }),
               attrs.end());
-  attrs.push_back(
-      Attribute{"BoxSize", std::vector<double>{spec.box.len[0], spec.box.len[1], spec.box.len[2]}});
+  // yt merges /Parameters over the header and needs a scalar BoxSize (GADGET-4 writes one):
+  // the largest side there, the three sides of a non-cubic box in BoxSizeSides.
+  attrs.push_back(Attribute{"BoxSize", spec.box.any_periodic() ? spec.box.max_side() : 0.0});
+  attrs.push_back(Attribute{"BoxSizeSides",
+                            std::vector<double>{spec.box.len[0], spec.box.len[1], spec.box.len[2]}});
   if (hv.time_gyr) {
     attrs.erase(std::remove_if(attrs.begin(), attrs.end(),
                                [](const Attribute& a) { return a.name == "Time_GYR"; }),

@@ -148,7 +148,7 @@ std::vector<KeySpec> build_schema() {
       text("OutputDir", S::Files)
           .def_text("output")
           .restart_ok()
-          .doc("directory for snapshots, logs and restart files (created if its parent exists)"),
+          .doc("directory for snapshots, logs and restart files (created, with its parents, when the run starts)"),
       text("SnapshotFileBase", S::Files)
           .def_text("snapshot")
           .restart_ok()
@@ -262,10 +262,11 @@ std::vector<KeySpec> build_schema() {
 
       // Hydro
       real("DesNumNgb", S::Hydro)
-          .def(32)
-          .gt(0)
+          .def(0)
+          .ge(0)
           .restart_ok()
-          .doc("desired effective number of neighbours in the kernel"),
+          .doc("desired effective number of neighbours in the kernel; 0 = the recommended number "
+               "of the build's kernel, dimension and scheme (docs/build-switches.md)"),
       real("MaxNumNgbDeviation", S::Hydro)
           .def(0)
           .ge(0)

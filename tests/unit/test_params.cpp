@@ -71,7 +71,7 @@ TEST(ParamsParse, MinimalFileGetsDocumentedDefaults) {
   EXPECT_DOUBLE_EQ(p.get_double("UnitMass_in_g"), 1.989e43);
   EXPECT_DOUBLE_EQ(p.get_double("UnitVelocity_in_cm_per_s"), 1e5);
   EXPECT_DOUBLE_EQ(p.get_double("GravityConstantInternal"), 0.0);
-  EXPECT_DOUBLE_EQ(p.get_double("DesNumNgb"), 32.0);
+  EXPECT_DOUBLE_EQ(p.get_double("DesNumNgb"), 0.0);
   EXPECT_DOUBLE_EQ(p.get_double("MaxNumNgbDeviation"), 0.0);
   EXPECT_DOUBLE_EQ(p.get_double("ArtBulkViscConst"), 1.0);
   EXPECT_DOUBLE_EQ(p.get_double("GammaAdiabatic"), 5.0 / 3.0);

@@ -380,11 +380,14 @@ TEST_F(SnapshotTest, FileFollowsTheGadgetProfile) {
   EXPECT_EQ(total, (std::vector<long long>{7, 11, 0, 0, 3, 1}));
   EXPECT_EQ(gadfly::io::h5::read_attribute_int64(hd, "Flag_DoublePrecision")[0], 1);
 
-  // /Parameters: one attribute per parameter with the right type; BoxSize as three sides.
+  // /Parameters: one attribute per parameter with the right type; BoxSize scalar (yt merges it
+  // over the header), the three sides in BoxSizeSides.
   H5Handle par(H5Gopen2(f.get(), "Parameters", H5P_DEFAULT), H5Gclose);
   const hid_t pr = par.get();
-  expect_attr(pr, "BoxSize", H5T_FLOAT, 8, 1, 3);
-  EXPECT_EQ(doubles(pr, "BoxSize"), (std::vector<double>{10.0, 2.5, 4.0}));
+  expect_attr(pr, "BoxSize", H5T_FLOAT, 8, 0, 1);
+  EXPECT_EQ(doubles(pr, "BoxSize"), std::vector<double>{10.0});
+  expect_attr(pr, "BoxSizeSides", H5T_FLOAT, 8, 1, 3);
+  EXPECT_EQ(doubles(pr, "BoxSizeSides"), (std::vector<double>{10.0, 2.5, 4.0}));
   expect_attr(pr, "MaxSizeTimestep", H5T_FLOAT, 8, 0, 1);
   expect_attr(pr, "NumFilesPerSnapshot", H5T_INTEGER, 8, 0, 1, true);
   expect_attr(pr, "Softenings", H5T_FLOAT, 8, 1, 2);

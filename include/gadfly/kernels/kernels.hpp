@@ -272,4 +272,21 @@ inline double neighbours_for_eta(double eta) {
   return kUnitBallVolume<K::kDim> * detail::ipow<K::kDim>(K::kGamma * eta);
 }
 
+/// Recommended effective neighbour number of kernel K in Dim dimensions (numerics.md 1.2): the
+/// SPH value, or the MFM one when mfm is true (GIZMO's choices; SPH needs more neighbours to
+/// keep the kernel-gradient error down on anisotropic particle arrangements).
+template <class K>
+constexpr double recommended_neighbours(bool mfm) {
+  constexpr int D = K::kDim;
+  if constexpr (std::is_same_v<K, CubicSpline<D>>) {
+    return D == 3 ? (mfm ? 32 : 48) : D == 2 ? (mfm ? 16 : 20) : 4;
+  } else if constexpr (std::is_same_v<K, WendlandC2<D>>) {
+    return D == 3 ? (mfm ? 58 : 100) : D == 2 ? (mfm ? 20 : 32) : 5;
+  } else if constexpr (std::is_same_v<K, WendlandC4<D>>) {
+    return D == 3 ? (mfm ? 100 : 200) : D == 2 ? (mfm ? 32 : 50) : 6;
+  } else {
+    return D == 3 ? 295 : D == 2 ? (mfm ? 64 : 100) : 8;
+  }
+}
+
 }  // namespace gadfly::kernels
