@@ -6,7 +6,9 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 PY="$(bash scripts/setup.sh | tail -n 1)"
 JOBS="${GADFLY_JOBS:-$(nproc)}"
-for preset in ${GADFLY_TEST_PRESETS:-release}; do
+# release: 3D SPH with the unit tests; sph-1d, sph-2d: the 1D and 2D executables of the
+# regression problems (no unit tests).
+for preset in ${GADFLY_TEST_PRESETS:-release sph-1d sph-2d}; do
   cmake --preset "$preset" -DPython3_EXECUTABLE="$PY" >/dev/null
   cmake --build --preset "$preset" -j "$JOBS"
 done

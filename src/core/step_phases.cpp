@@ -121,6 +121,7 @@ void Simulation::compute_density() {
           std::sqrt(sph_settings_.gamma * (sph_settings_.gamma - 1) * particles_.u[i]);
     }
   }
+  for (std::size_t i : active) particles_.div_v_prev[i] = particles_.div_v[i];
   const hydro::DensityStats st = hydro::compute_density(comm_, box_, particles_, active, opts);
   timers_.add(kTreeBuild, st.tree_seconds);
   timers_.add(kDensity, st.loop_seconds);
@@ -131,9 +132,18 @@ void Simulation::compute_density() {
   log::ScopedTimer t(timers_, kHydro);
   if (!gas_initialised_) {
     hydro::sph::init_entropy(particles_, active, sph_settings_.gamma);
+    for (std::size_t i : active)
+      particles_.alpha[i] = sph_settings_.viscosity_switch == 2 ? sph_settings_.alpha_min
+                                                                 : sph_settings_.alpha_visc;
     gas_initialised_ = true;
   } else {
     hydro::sph::update_pressure(particles_, active, sph_settings_.gamma);
+    if (sph_settings_.viscosity_switch == 2) {
+      std::vector<double> dt(active.size());
+      for (std::size_t k = 0; k < active.size(); ++k)
+        dt[k] = (ti_current_ - particles_.ti_begin[active[k]]) * timeline_.tick_length();
+      hydro::sph::update_viscosity_alpha(particles_, active, dt, sph_settings_);
+    }
   }
   for (std::size_t i = particles_.n_gas(); i < particles_.size(); ++i) particles_.cost[i] = 1;
 }

@@ -288,9 +288,25 @@ std::vector<KeySpec> build_schema() {
           .doc("artificial viscosity alpha (SPH)"),
       integer("ViscositySwitch", S::Hydro)
           .def(1)
-          .one_of({0, 1})
+          .one_of({0, 1, 2})
           .restart_ok()
-          .doc("SPH viscosity switch: 0 = constant ArtBulkViscConst, 1 = Balsara (1995) switch"),
+          .doc("SPH viscosity switch: 0 = constant ArtBulkViscConst, 1 = Balsara (1995) switch, "
+               "2 = Cullen & Dehnen (2010) time-dependent alpha"),
+      real("ViscosityAlphaMax", S::Hydro)
+          .def(2.0)
+          .gt(0)
+          .restart_ok()
+          .doc("largest viscosity alpha of the Cullen & Dehnen switch (GIZMO: 2)"),
+      real("ViscosityAlphaMin", S::Hydro)
+          .def(0.05)
+          .ge(0)
+          .restart_ok()
+          .doc("floor of the Cullen & Dehnen viscosity alpha (GIZMO: 0.05)"),
+      real("ViscosityDecayLength", S::Hydro)
+          .def(0.05)
+          .gt(0)
+          .restart_ok()
+          .doc("decay length l of the Cullen & Dehnen alpha: tau = H / (2 l v_sig) (GIZMO: 0.05)"),
       real("ArtCondConstant", S::Hydro)
           .def(0.25)
           .ge(0)

@@ -58,6 +58,12 @@ std::vector<FieldInfo> make_registry() {
       &ParticleStore::curl_v);
   add("NumberOfNeighbours", "Effective neighbour number N_i = V_D H^D sum_j W_ij", true, false,
       false, true, {}, &ParticleStore::num_ngb);
+  add("Pressure", "Pressure", true, false, false, true, {-1, 1, 2, -3, 2},
+      &ParticleStore::pressure);
+  add("ArtificialViscosityParameter", "SPH viscosity alpha", true, false, false, true, {},
+      &ParticleStore::alpha);
+  add("HydroAcceleration", "Hydrodynamic acceleration of the last force evaluation", true, false,
+      false, true, {-1, 0, 2, 0, 1}, &ParticleStore::acc_hydro);
   return r;
 }
 

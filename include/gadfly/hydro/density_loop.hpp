@@ -36,12 +36,14 @@ struct DensitySums {
   double div = 0;        // sum_j dW/dr (x_ij . v_ij) / r_ij
   Vec3 curl{0, 0, 0};    // sum_j dW/dr (v_ij x x_ij) / r_ij
   double drho_dh = 0;    // d rho / d H_i (numerics.md 2.4)
+  double shock_r = 0;    // sum_j sign(div v_j) m_j W_ij (Cullen & Dehnen 2010 limiter)
   double vsig = 0;       // max_j c_i + c_j - 3 min(0, v_ij . x_ij / r_ij) (numerics.md 5.1)
   double min_bin = 127;  // smallest time bin among the neighbours
   double count = 0;      // neighbours inside H_i
 
   void add(const DensitySums& o) {
     drho_dh += o.drho_dh;
+    shock_r += o.shock_r;
     vsig = std::max(vsig, o.vsig);
     min_bin = std::min(min_bin, o.min_bin);
     omega += o.omega;
@@ -74,6 +76,7 @@ DensitySums density_sums(const tree::Octree<Dim>& tree, const particles::Particl
     s.domega_dh += dWdH;
     s.rho += p.mass[j] * W;
     s.drho_dh += p.mass[j] * dWdH;
+    s.shock_r += (p.div_v[j] < 0 ? -1.0 : 1.0) * p.mass[j] * W;
     s.count += 1;
     s.min_bin = std::min<double>(s.min_bin, p.time_bin[j]);
     if (r > 0) {
@@ -227,6 +230,7 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
       for (int d = 0; d < 3; ++d) p.curl_v[i][d] = f_tilde / s.omega * s.curl[d];
       p.cost[i] = static_cast<float>(s.count);
       p.drho_dh[i] = s.drho_dh;
+      p.shock_r[i] = s.shock_r / s.rho;
       p.vsig_max[i] = std::max(s.vsig, 2 * p.sound_speed[i]);  // includes j = i
       p.min_ngb_bin[i] = static_cast<std::int8_t>(s.min_bin);
     }

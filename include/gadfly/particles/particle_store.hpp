@@ -51,6 +51,9 @@ class ParticleStore {
   std::vector<double> prepaid_entropy;  ///< entropic-function change paid beyond the last sync
   std::vector<double> entropy;        ///< SPH entropic function A = P / rho^gamma (evolved)
   std::vector<double> balsara;        ///< Balsara (1995) switch f_B
+  std::vector<double> alpha;          ///< viscosity alpha (Cullen & Dehnen 2010 switch)
+  std::vector<double> div_v_prev;     ///< div v of the previous density loop (for d(div v)/dt)
+  std::vector<double> shock_r;        ///< R_i = sum_j sign(div v_j) m_j W_ij / rho_i (CD10)
 
   /// Number of local particles of every type.
   std::size_t size() const { return pos.size(); }
@@ -72,7 +75,7 @@ class ParticleStore {
   void for_each_gas_column(F&& f) {
     f(u); f(hsml); f(rho); f(omega); f(div_v); f(curl_v); f(num_ngb); f(drho_dh); f(vsig_max);
     f(min_ngb_bin); f(vel_pred); f(entropy_pred); f(pressure); f(sound_speed); f(acc_hydro); f(dentropy_dt); f(wake_flag);
-    f(prepaid_vel); f(prepaid_entropy); f(entropy); f(balsara);
+    f(prepaid_vel); f(prepaid_entropy); f(entropy); f(balsara); f(alpha); f(div_v_prev); f(shock_r);
   }
 
   /// Reorder: new particle k is old particle order[k]. The order must keep gas first, i.e.

@@ -32,7 +32,7 @@ time::StepSchedule schedule_of(const particles::ParticleStore& p, std::size_t i)
 struct Side {
   Vec3 pos, vel;
   double radius;  // the kernel support H (the import/export engine reads .radius)
-  double mass, rho, pressure, c, omega, zeta, balsara, entropy;
+  double mass, rho, pressure, c, omega, zeta, balsara, alpha, entropy;
   ParticleId id;
   time::StepSchedule sched;
 };
@@ -52,6 +52,7 @@ Side side_of(const particles::ParticleStore& p, std::size_t i) {
   const double omega_i = p.num_ngb[i] / (kernels::kUnitBallVolume<kDim> * std::pow(s.radius, kDim));
   s.zeta = -p.omega[i] * s.radius / (kDim * omega_i) * p.drho_dh[i];
   s.balsara = p.balsara[i];
+  s.alpha = p.alpha[i];
   s.entropy = p.entropy_pred[i];
   s.id = p.id[i];
   s.sched = schedule_of(p, i);
@@ -65,7 +66,8 @@ struct PairRates {
   double vsig = 0;
 };
 
-template <bool kBalsara, bool kConduction>
+// kSwitch: 0 constant alpha, 1 Balsara (1995), 2 Cullen & Dehnen (2010) alpha per particle.
+template <int kSwitch, bool kConduction>
 PairRates pair_rates(const Side& a, const Side& b, const Vec3& dx, double r, const SphSettings& s) {
   PairRates out;
   double w, dw;
@@ -84,9 +86,10 @@ PairRates pair_rates(const Side& a, const Side& b, const Vec3& dx, double r, con
   const double wij = xv < 0 ? xv / r : 0.0;  // numerics.md 3.2
   out.vsig = a.c + b.c - 3 * wij;
   double visc = 0;
+  const double alpha = kSwitch == 2 ? 0.5 * (a.alpha + b.alpha) : s.alpha_visc;
   if (wij < 0) {
-    const double fb = kBalsara ? 0.5 * (a.balsara + b.balsara) : 1.0;
-    visc = -0.5 * s.alpha_visc * out.vsig * wij / (0.5 * (a.rho + b.rho)) * fb;  // Pi_ij >= 0
+    const double fb = kSwitch == 1 ? 0.5 * (a.balsara + b.balsara) : 1.0;
+    visc = -0.5 * alpha * out.vsig * wij / (0.5 * (a.rho + b.rho)) * fb;  // Pi_ij >= 0
   }
   const double fij = 1 + a.zeta / b.mass, fji = 1 + b.zeta / a.mass;
   // dv_i/dt = -m_j [f_ij P_i/rho_i^2 dW_i + f_ji P_j/rho_j^2 dW_j + Pi dW_bar] x_hat (eq. 3.1)
@@ -104,7 +107,7 @@ PairRates pair_rates(const Side& a, const Side& b, const Vec3& dx, double r, con
     if (psum > 0) {
       const double vu = out.vsig * std::fabs(a.pressure - b.pressure) / psum;
       const double ui = a.pressure / (gm1 * a.rho), uj = b.pressure / (gm1 * b.rho);
-      const double k = s.alpha_cond * s.alpha_visc * vu * (ui - uj) * dWbar / (0.5 * (a.rho + b.rho));
+      const double k = s.alpha_cond * alpha * vu * (ui - uj) * dWbar / (0.5 * (a.rho + b.rho));
       out.dA_i += gm1 * std::pow(a.rho, -gm1) * b.mass * k;
       out.dA_j -= gm1 * std::pow(b.rho, -gm1) * a.mass * k;
     }
@@ -131,7 +134,7 @@ struct ForceResult {
   }
 };
 
-template <bool kBalsara, bool kConduction>
+template <int kSwitch, bool kConduction>
 ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
                       const std::vector<std::size_t>& active, const SphSettings& s, IntTime now,
                       double tick) {
@@ -166,7 +169,7 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
           if (j_active && a_active && p.id[j] < a.id) return;
           const Side b = side_of(p, j);
           const double r = std::sqrt(r2);
-          const PairRates pr = pair_rates<kBalsara, kConduction>(a, b, dx, r, s);
+          const PairRates pr = pair_rates<kSwitch, kConduction>(a, b, dx, r, s);
           const time::PairWeight w = time::pair_weight(a.sched, b.sched, now);
           const double wt = w.weight2 * half_tick, wp = w.prepaid2 * half_tick;
           const double mratio = a.mass / b.mass;
@@ -233,6 +236,35 @@ void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>
   }
 }
 
+void update_viscosity_alpha(particles::ParticleStore& p, const std::vector<std::size_t>& active,
+                            const std::vector<double>& dt, const SphSettings& s) {
+  for (std::size_t k = 0; k < active.size(); ++k) {
+    const std::size_t i = active[k];
+    const double div = p.div_v[i];
+    const double H = p.hsml[i];
+    // Shock indicator with the CD10 limiter xi (numerics.md 3.3 step 2). The shear term
+    // tr(S S^T) needs the full velocity-gradient matrix, which the SPH density loop does not
+    // estimate; |curl v|^2, its rotational counterpart, stands in for it (as in Balsara 1995).
+    const double q = 2 * std::pow(1 - p.shock_r[i], 4) * div;
+    const Vec3& w = p.curl_v[i];
+    const double curl2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+    const double xi = q * q + curl2 > 0 ? q * q / (q * q + curl2) : 0.0;
+    const double ddiv_dt = dt[k] > 0 ? (div - p.div_v_prev[i]) / dt[k] : 0.0;
+    const double A = div < 0 ? xi * std::max(-ddiv_dt, 0.0) : 0.0;
+    // v_sig,i = max_j [ (c_i + c_j)/2 - min(0, v_ij . x_ij) ], about half the pair signal speed.
+    const double vsig = std::max(0.5 * p.vsig_max[i], p.sound_speed[i]);
+    const double alpha_loc = s.alpha_max * H * H * A / (vsig * vsig + H * H * A);
+    double& alpha = p.alpha[i];
+    if (alpha < alpha_loc) {
+      alpha = alpha_loc;
+    } else {  // exponential decay, stable for any step (step 4)
+      const double tau = H / (2 * s.decay_length * vsig);
+      alpha = alpha_loc + (alpha - alpha_loc) * std::exp(-dt[k] / tau);
+    }
+    alpha = std::max(alpha, s.alpha_min);
+  }
+}
+
 long long flag_wake_ups(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
                         const std::vector<std::size_t>& active, const SphSettings& s, IntTime now) {
   if (s.wake_factor <= 0) return 0;
@@ -277,11 +309,17 @@ ForceStats compute_forces(const mpi::Communicator& comm, const Box& box,
                           particles::ParticleStore& p, const std::vector<std::size_t>& active,
                           const SphSettings& s, IntTime now, double tick_length) {
   const bool cond = s.alpha_cond > 0;
-  if (s.balsara)
-    return cond ? force_loop<true, true>(comm, box, p, active, s, now, tick_length)
-                : force_loop<true, false>(comm, box, p, active, s, now, tick_length);
-  return cond ? force_loop<false, true>(comm, box, p, active, s, now, tick_length)
-              : force_loop<false, false>(comm, box, p, active, s, now, tick_length);
+  switch (s.viscosity_switch) {
+    case 1:
+      return cond ? force_loop<1, true>(comm, box, p, active, s, now, tick_length)
+                  : force_loop<1, false>(comm, box, p, active, s, now, tick_length);
+    case 2:
+      return cond ? force_loop<2, true>(comm, box, p, active, s, now, tick_length)
+                  : force_loop<2, false>(comm, box, p, active, s, now, tick_length);
+    default:
+      return cond ? force_loop<0, true>(comm, box, p, active, s, now, tick_length)
+                  : force_loop<0, false>(comm, box, p, active, s, now, tick_length);
+  }
 }
 
 }  // namespace gadfly::hydro::sph

@@ -19,7 +19,10 @@ namespace gadfly::hydro::sph {
 struct SphSettings {
   double gamma = 5.0 / 3.0;     ///< adiabatic index
   double alpha_visc = 1.0;      ///< ArtBulkViscConst
-  bool balsara = true;          ///< ViscositySwitch 1: Balsara (1995) switch
+  int viscosity_switch = 1;     ///< 0 constant alpha, 1 Balsara (1995), 2 Cullen & Dehnen (2010)
+  double alpha_max = 2.0;       ///< ViscosityAlphaMax (CD10)
+  double alpha_min = 0.05;      ///< ViscosityAlphaMin (CD10)
+  double decay_length = 0.05;   ///< ViscosityDecayLength (CD10)
   double alpha_cond = 0.25;     ///< ArtCondConstant (relative to the viscosity alpha)
   double wake_factor = 4.1;     ///< WakeUpFactor (0: no wake-ups)
   int max_bin_delta = 2;        ///< TimeBinNeighbourMaxDelta
@@ -37,6 +40,11 @@ void init_entropy(particles::ParticleStore& p, const std::vector<std::size_t>& g
 /// Pressure and sound speed from the current entropic function and density.
 void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>& gas,
                      double gamma);
+
+/// Cullen & Dehnen (2010) update of the viscosity alpha of the active particles after the
+/// density loop (numerics.md 3.3); dt[k] is the length of the step that ends now for active[k].
+void update_viscosity_alpha(particles::ParticleStore& p, const std::vector<std::size_t>& active,
+                            const std::vector<double>& dt, const SphSettings& s);
 
 /// Flag inactive neighbours of the active particles whose step must be cut short (numerics.md
 /// 5.5): signal speed above wake_factor times their own, or more than max_bin_delta bins above
