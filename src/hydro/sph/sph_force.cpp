@@ -33,11 +33,14 @@ struct Side {
   Vec3 pos, vel;
   double radius;  // the kernel support H (the import/export engine reads .radius)
   double mass, rho, pressure, c, omega, zeta, balsara, alpha, entropy;
+  double dnorm;    // C_D / H^(D+1), so that dW/dr = dnorm w'(q)
+  double rho_pow;  // rho^(1 - gamma), converts du to dA
+  double p_rho2;   // P / rho^2
   ParticleId id;
   time::StepSchedule sched;
 };
 
-Side side_of(const particles::ParticleStore& p, std::size_t i) {
+Side side_of(const particles::ParticleStore& p, std::size_t i, double gamma) {
   Side s;
   s.pos = p.pos[i];
   s.vel = p.vel_pred[i];
@@ -56,6 +59,9 @@ Side side_of(const particles::ParticleStore& p, std::size_t i) {
   s.entropy = p.entropy_pred[i];
   s.id = p.id[i];
   s.sched = schedule_of(p, i);
+  s.dnorm = Kernel::kNorm / std::pow(s.radius, kDim + 1);
+  s.rho_pow = std::pow(s.rho, 1 - gamma);
+  s.p_rho2 = s.pressure / (s.rho * s.rho);
   return s;
 }
 
@@ -74,11 +80,11 @@ PairRates pair_rates(const Side& a, const Side& b, const Vec3& dx, double r, con
   double dWi = 0, dWj = 0;
   if (r < a.radius) {
     Kernel::eval(r / a.radius, w, dw);
-    dWi = Kernel::kNorm * dw / std::pow(a.radius, kDim + 1);
+    dWi = a.dnorm * dw;
   }
   if (r < b.radius) {
     Kernel::eval(r / b.radius, w, dw);
-    dWj = Kernel::kNorm * dw / std::pow(b.radius, kDim + 1);
+    dWj = b.dnorm * dw;
   }
   const double dWbar = 0.5 * (dWi + dWj);  // d W_bar / d r < 0
   const Vec3 vij{a.vel[0] - b.vel[0], a.vel[1] - b.vel[1], a.vel[2] - b.vel[2]};
@@ -93,14 +99,13 @@ PairRates pair_rates(const Side& a, const Side& b, const Vec3& dx, double r, con
   }
   const double fij = 1 + a.zeta / b.mass, fji = 1 + b.zeta / a.mass;
   // dv_i/dt = -m_j [f_ij P_i/rho_i^2 dW_i + f_ji P_j/rho_j^2 dW_j + Pi dW_bar] x_hat (eq. 3.1)
-  const double scal = -b.mass * (fij * a.pressure / (a.rho * a.rho) * dWi +
-                                 fji * b.pressure / (b.rho * b.rho) * dWj + visc * dWbar) / r;
+  const double scal = -b.mass * (fij * a.p_rho2 * dWi + fji * b.p_rho2 * dWj + visc * dWbar) / r;
   for (int d = 0; d < 3; ++d) out.acc_i[d] = scal * dx[d];
   // Viscous heating, half to each side: dA_i/dt = (gamma-1)/(2 rho_i^(gamma-1)) m_j Pi v.dW.
   const double heat = 0.5 * visc * dWbar * xv / r;  // >= 0 per unit mass of the partner
   const double gm1 = s.gamma - 1;
-  out.dA_i = gm1 * std::pow(a.rho, -gm1) * b.mass * heat;
-  out.dA_j = gm1 * std::pow(b.rho, -gm1) * a.mass * heat;
+  out.dA_i = gm1 * a.rho_pow * b.mass * heat;
+  out.dA_j = gm1 * b.rho_pow * a.mass * heat;
   if constexpr (kConduction) {
     // du_i/dt = m_j/rho_bar alpha_u v_u (u_i - u_j) dW_bar (Price 2008; numerics.md 3.4 (c)).
     const double psum = a.pressure + b.pressure;
@@ -108,8 +113,8 @@ PairRates pair_rates(const Side& a, const Side& b, const Vec3& dx, double r, con
       const double vu = out.vsig * std::fabs(a.pressure - b.pressure) / psum;
       const double ui = a.pressure / (gm1 * a.rho), uj = b.pressure / (gm1 * b.rho);
       const double k = s.alpha_cond * alpha * vu * (ui - uj) * dWbar / (0.5 * (a.rho + b.rho));
-      out.dA_i += gm1 * std::pow(a.rho, -gm1) * b.mass * k;
-      out.dA_j -= gm1 * std::pow(b.rho, -gm1) * a.mass * k;
+      out.dA_i += gm1 * a.rho_pow * b.mass * k;
+      out.dA_j -= gm1 * b.rho_pow * a.mass * k;
     }
   }
   return out;
@@ -157,8 +162,11 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
     p.vsig_max[i] = 2 * p.sound_speed[i];
   }
   const double half_tick = 0.5 * tick;
+  // Per-particle parts of the pair terms, once per evaluation instead of once per pair.
+  std::vector<Side> sides(n_gas);
+  for (std::size_t j = 0; j < n_gas; ++j) sides[j] = side_of(p, j, s.gamma);
   mpi::import_export<Side, ForceResult>(
-      comm, extents, box, active, [&](std::size_t i) { return side_of(p, i); },
+      comm, extents, box, active, [&](std::size_t i) { return sides[i]; },
       [&](const Side& a) {
         ForceResult res;
         const bool a_active = a.sched.end == now;
@@ -167,7 +175,7 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
           const bool j_active = p.ti_end[j] == now;
           // Each pair once: an active pair by its lower ID, a mixed pair by the active side.
           if (j_active && a_active && p.id[j] < a.id) return;
-          const Side b = side_of(p, j);
+          const Side& b = sides[j];
           const double r = std::sqrt(r2);
           const PairRates pr = pair_rates<kSwitch, kConduction>(a, b, dx, r, s);
           const time::PairWeight w = time::pair_weight(a.sched, b.sched, now);
