@@ -13,7 +13,6 @@ void Simulation::begin_run() {
     write_snapshot();
   if (settings_.time_max == settings_.time_begin) return;
   assign_time_steps();     // CFL, MaxSizeTimestep, neighbour bin rule
-  wake_up_neighbours();    // nothing to wake at the start, but the pass is the same
   compute_hydro_forces();  // first half-kicks (pair weights of numerics.md 5.4)
   finish_step();
   log_step();
@@ -29,8 +28,7 @@ void Simulation::run() {
     update_domain();                   // particle exchange, re-decomposition when due
     compute_density();                 // density loop for the active gas
     assign_time_steps();               // new steps of the active particles
-    wake_up_neighbours();              // time-step limiter: cut inactive neighbours short
-    compute_hydro_forces();            // pair impulses: second and first half-kicks
+    compute_hydro_forces();            // pair impulses (second and first half-kicks), wake-ups
     finish_step();                     // close the step: synchronised state of the active
     log_step();                        // progress line, info.txt, cpu.txt, energy.txt
   }

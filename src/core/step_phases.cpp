@@ -40,7 +40,6 @@ void Simulation::close_segment() {
   start_segment(t);
   compute_density();
   assign_time_steps();
-  wake_up_neighbours();
   compute_hydro_forces();
   finish_step();
   // No progress line: this completes the sync point whose line was printed when it was reached
@@ -186,18 +185,20 @@ void Simulation::assign_time_steps() {
   }
 }
 
-void Simulation::wake_up_neighbours() {
-  log::ScopedTimer t(timers_, kHydro);
+void Simulation::compute_hydro_forces() {
   wake_ups_ = 0;
-  if (ti_current_ == time::kTimelineEnd || sph_settings_.wake_factor <= 0) return;
   const auto active = active_gas();
   if (comm_.sum(static_cast<long long>(particles_.n_gas())) == 0) return;
-  hydro::sph::flag_wake_ups(comm_, box_, particles_, active, sph_settings_, ti_current_);
-  // A woken particle ends its step at the next sync point (GIZMO's choice, numerics.md 5.5).
+  // The next sync point: a woken particle ends its step there (GIZMO's choice, numerics 5.5).
   IntTime next = time::kTimelineEnd;
   for (std::size_t i = 0; i < particles_.size(); ++i)
     next = std::min(next, is_active(i) ? particles_.ti_end_new[i] : particles_.ti_end[i]);
   next = comm_.min(static_cast<long long>(next));
+  const auto st = hydro::sph::compute_forces(comm_, box_, particles_, active, sph_settings_,
+                                             ti_current_, next, timeline_.tick_length());
+  timers_.add(kTreeBuild, st.tree_seconds);
+  timers_.add(kHydro, st.loop_seconds);
+  // Cut the flagged steps short; the pairs of this sync point saw the old ends.
   long long woken = 0;
   for (std::size_t j = 0; j < particles_.n_gas(); ++j) {
     if (particles_.wake_flag[j] && !is_active(j) && particles_.ti_end[j] > next) {
@@ -208,15 +209,6 @@ void Simulation::wake_up_neighbours() {
     particles_.wake_flag[j] = 0;
   }
   wake_ups_ = comm_.sum(woken);
-}
-
-void Simulation::compute_hydro_forces() {
-  const auto active = active_gas();
-  if (comm_.sum(static_cast<long long>(particles_.n_gas())) == 0) return;
-  const auto st = hydro::sph::compute_forces(comm_, box_, particles_, active, sph_settings_,
-                                             ti_current_, timeline_.tick_length());
-  timers_.add(kTreeBuild, st.tree_seconds);
-  timers_.add(kHydro, st.loop_seconds);
 }
 
 void Simulation::finish_step() {

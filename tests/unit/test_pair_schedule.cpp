@@ -31,20 +31,27 @@ TEST(PairSchedule, WeightsTileTimeWithBinsAndWakeUps) {
       };
       a.end_new = a_active ? new_end() : a.end;
       b.end_new = b_active ? new_end() : b.end;
-      // Sometimes the active particle wakes its inactive partner, which then ends its step at
-      // the next sync point (numerics.md 5.5, GIZMO's choice).
-      StepSchedule* inactive = a_active && !b_active ? &b : (!a_active && b_active ? &a : nullptr);
-      const IntTime next = std::min(a.end_new, b.end_new);
-      if (inactive && inactive->end > next && rng() % 3 == 0) {
-        inactive->wake = now;
-        inactive->end = inactive->end_new = next;
-        ++wakeups;
-      }
       const auto w = pair_weight(a, b, now);
       paid2 += w.weight2;
       // Invariant: the pair has paid up to now + tau_next / 2, never more, never less.
       ASSERT_EQ(paid2, 2 * now + w.prepaid2) << "trial " << trial << " at tick " << now;
       if (now == kEnd) break;
+      // Sometimes the active particle wakes its inactive partner during the evaluation; the
+      // partner then ends its step at the next sync point (numerics.md 5.5, GIZMO's choice).
+      // The next sync point is at most the active particle's new end (here: a random earlier
+      // sync of the rest of the system, aligned to a power of two).
+      StepSchedule* inactive = a_active && !b_active ? &b : (!a_active && b_active ? &a : nullptr);
+      if (inactive && rng() % 3 == 0) {
+        const StepSchedule& act = inactive == &a ? b : a;
+        IntTime next = act.end_new;
+        const IntTime span = next - now;
+        if (span > 1 && rng() % 2) next = now + span / 2;  // another particle syncs earlier
+        if (inactive->end > next) {
+          inactive->wake = now;
+          inactive->end = inactive->end_new = next;
+          ++wakeups;
+        }
+      }
       for (StepSchedule* s : {&a, &b})
         if (s->end == now) {  // close the step of an active particle
           s->begin = now;

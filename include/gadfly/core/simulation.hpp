@@ -50,7 +50,6 @@ class Simulation {
   void update_domain();
   void compute_density();
   void assign_time_steps();
-  void wake_up_neighbours();
   void compute_hydro_forces();
   void finish_step();
   void write_snapshot();

@@ -2,7 +2,9 @@
 /// that impulses applied to both particles tile time exactly whatever their bins, including
 /// wake-ups (numerics.md 5.4, mode C: prepaid half-steps settled against the new schedule).
 ///
-/// A pair is evaluated at every sync point at which either member is active. At T_n it pays
+/// A pair is evaluated at every sync point at which either member is active. An inactive
+/// partner woken during the evaluations at T_n ends its step at the next sync point; the pairs
+/// of T_n still see its old end, and later evaluations settle the difference. At T_n it pays
 /// from T_paid (how far its previous evaluation prepaid, known from both particles' schedules
 /// as they stood then) to T_n + tau_next / 2, half of the coming pair interval: the two KDK
 /// half-kicks of the pair. With equal steps dt the weight is dt; on the first step dt/2; at the
@@ -19,12 +21,14 @@ namespace gadfly::time {
 struct StepSchedule {
   IntTime begin = 0;      ///< start of the current step (its last activity)
   IntTime end_sched = 0;  ///< end of the current step as scheduled at begin
-  IntTime wake = -1;      ///< tick at which the step was cut short, or -1
+  IntTime wake = -1;      ///< tick at which the step was cut short, or -1 (the cut takes effect
+                          ///< after the pairs of that tick: they were evaluated with end_sched)
   IntTime end = 0;        ///< current end of the step (end_sched unless woken)
   IntTime end_new = 0;    ///< end of the next step if active now, else end
 
-  /// End of the step as it was known at tick t (before or after a wake-up).
-  IntTime end_known_at(IntTime t) const { return wake >= 0 && t >= wake ? end : end_sched; }
+  /// End of the step as the pair evaluations at tick t knew it: a wake-up decided during the
+  /// evaluations at tick `wake` applies to the later ones only.
+  IntTime end_known_at(IntTime t) const { return wake >= 0 && t > wake ? end : end_sched; }
 };
 
 /// Weight of a pair evaluated at tick now, in units of half a tick: the impulse is

@@ -142,7 +142,7 @@ struct ForceResult {
 template <int kSwitch, bool kConduction>
 ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
                       const std::vector<std::size_t>& active, const SphSettings& s, IntTime now,
-                      double tick) {
+                      IntTime next_sync, double tick) {
   ForceStats stats;
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n_gas = p.n_gas();
@@ -170,6 +170,8 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
       [&](const Side& a) {
         ForceResult res;
         const bool a_active = a.sched.end == now;
+        int a_bin = 0;  // the bin of the step the active side starts now
+        for (IntTime step = a.sched.end_new - now; step > 1; step >>= 1) ++a_bin;
         tree.for_each_symmetric(a.pos, a.radius, [&](std::size_t j, const Vec3& dx, double r2) {
           if (p.id[j] == a.id || r2 == 0) return;
           const bool j_active = p.ti_end[j] == now;
@@ -199,6 +201,12 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
             for (int d = 0; d < 3; ++d) p.acc_hydro[j][d] -= pr.acc_i[d] * mratio;
             p.dentropy_dt[j] += pr.dA_j;
             p.vsig_max[j] = std::max(p.vsig_max[j], pr.vsig);
+          } else if (s.wake_factor > 0 && p.ti_end[j] > next_sync &&
+                     (pr.vsig > s.wake_factor * p.vsig_max[j] ||
+                      p.time_bin[j] > a_bin + s.max_bin_delta)) {
+            // Saitoh & Makino (2009) signal-speed criterion and SWIFT's bin rule (numerics.md
+            // 5.5): the partner's step is cut short after this loop (pair_schedule.hpp).
+            p.wake_flag[j] = 1;
           }
         });
         return res;
@@ -273,60 +281,21 @@ void update_viscosity_alpha(particles::ParticleStore& p, const std::vector<std::
   }
 }
 
-long long flag_wake_ups(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
-                        const std::vector<std::size_t>& active, const SphSettings& s, IntTime now) {
-  if (s.wake_factor <= 0) return 0;
-  const std::size_t n_gas = p.n_gas();
-  tree::Octree<kDim> tree(p.pos.data(), n_gas, box);
-  tree.update_hmax(p.hsml.data());
-  std::vector<Vec3> gas_pos(p.pos.begin(), p.pos.begin() + n_gas);
-  const auto extents = mpi::DomainExtents::gather(comm, gas_pos, &p.hsml, box);
-  struct Query {
-    Vec3 pos, vel;
-    double radius, c;  // radius: H_i
-    int new_bin;
-  };
-  long long flagged = 0;
-  mpi::import_export<Query, int>(
-      comm, extents, box, active,
-      [&](std::size_t i) {
-        int bin = 0;
-        for (IntTime step = p.ti_end_new[i] - now; step > 1; step >>= 1) ++bin;
-        return Query{p.pos[i], p.vel_pred[i], p.hsml[i], p.sound_speed[i], bin};
-      },
-      [&](const Query& q) {
-        tree.for_each_symmetric(q.pos, q.radius, [&](std::size_t j, const Vec3& dx, double r2) {
-          if (p.ti_end[j] == now || r2 == 0) return;  // active: nothing to cut short
-          const double r = std::sqrt(r2);
-          const Vec3& vj = p.vel_pred[j];
-          const double xv = dx[0] * (q.vel[0] - vj[0]) + dx[1] * (q.vel[1] - vj[1]) +
-                            dx[2] * (q.vel[2] - vj[2]);
-          const double vsig = q.c + p.sound_speed[j] - 3 * std::min(0.0, xv / r);
-          // Saitoh & Makino (2009) signal-speed criterion and the SWIFT bin rule (numerics 5.5).
-          if (vsig > s.wake_factor * p.vsig_max[j] || p.time_bin[j] > q.new_bin + s.max_bin_delta)
-            p.wake_flag[j] = 1;
-        });
-        return 0;
-      },
-      [&](std::size_t, const int&) {}, /*symmetric=*/true);
-  for (std::size_t j = 0; j < n_gas; ++j) flagged += p.wake_flag[j];
-  return comm.sum(flagged);
-}
-
 ForceStats compute_forces(const mpi::Communicator& comm, const Box& box,
                           particles::ParticleStore& p, const std::vector<std::size_t>& active,
-                          const SphSettings& s, IntTime now, double tick_length) {
+                          const SphSettings& s, IntTime now, IntTime next_sync,
+                          double tick_length) {
   const bool cond = s.alpha_cond > 0;
   switch (s.viscosity_switch) {
     case 1:
-      return cond ? force_loop<1, true>(comm, box, p, active, s, now, tick_length)
-                  : force_loop<1, false>(comm, box, p, active, s, now, tick_length);
+      return cond ? force_loop<1, true>(comm, box, p, active, s, now, next_sync, tick_length)
+                  : force_loop<1, false>(comm, box, p, active, s, now, next_sync, tick_length);
     case 2:
-      return cond ? force_loop<2, true>(comm, box, p, active, s, now, tick_length)
-                  : force_loop<2, false>(comm, box, p, active, s, now, tick_length);
+      return cond ? force_loop<2, true>(comm, box, p, active, s, now, next_sync, tick_length)
+                  : force_loop<2, false>(comm, box, p, active, s, now, next_sync, tick_length);
     default:
-      return cond ? force_loop<0, true>(comm, box, p, active, s, now, tick_length)
-                  : force_loop<0, false>(comm, box, p, active, s, now, tick_length);
+      return cond ? force_loop<0, true>(comm, box, p, active, s, now, next_sync, tick_length)
+                  : force_loop<0, false>(comm, box, p, active, s, now, next_sync, tick_length);
   }
 }
 

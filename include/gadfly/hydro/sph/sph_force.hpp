@@ -46,16 +46,13 @@ void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>
 void update_viscosity_alpha(particles::ParticleStore& p, const std::vector<std::size_t>& active,
                             const std::vector<double>& dt, const SphSettings& s);
 
-/// Flag inactive neighbours of the active particles whose step must be cut short (numerics.md
-/// 5.5): signal speed above wake_factor times their own, or more than max_bin_delta bins above
-/// the active particle's new bin. Uses ti_end_new of the active particles (collective).
-long long flag_wake_ups(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
-                        const std::vector<std::size_t>& active, const SphSettings& s, IntTime now);
-
-/// The force loop at tick now (collective): accelerations, entropy rates, signal speeds, and
-/// the pairwise impulses on velocities and entropic functions.
+/// The force loop at tick now (collective): accelerations, entropy rates, signal speeds, the
+/// pairwise impulses on velocities and entropic functions, and the wake-up flags of inactive
+/// partners (numerics.md 5.5: signal speed above wake_factor times their own, or more than
+/// max_bin_delta bins above the active side's new bin) that end later than next_sync.
 ForceStats compute_forces(const mpi::Communicator& comm, const Box& box,
                           particles::ParticleStore& p, const std::vector<std::size_t>& active,
-                          const SphSettings& s, IntTime now, double tick_length);
+                          const SphSettings& s, IntTime now, IntTime next_sync,
+                          double tick_length);
 
 }  // namespace gadfly::hydro::sph
