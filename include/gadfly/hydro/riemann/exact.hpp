@@ -109,8 +109,8 @@ struct ExactRiemann {
       } else {
         hi = std::min(hi, p);
       }
-      double p_new = p - F.f / F.df;  // Newton, Toro 2009 eq. 4.44
-      if (!(p_new > lo && p_new < hi)) {
+      double p_new = p - F.f / F.df;        // Newton, Toro 2009 eq. 4.44
+      if (!(p_new >= lo && p_new <= hi)) {  // (p_new == p at round-off: converged below)
         p_new = std::isfinite(hi) ? 0.5 * (lo + hi) : 2.0 * p;
       }
       const double change = 2.0 * std::abs(p_new - p) / (p_new + p);  // Toro 2009 eq. 4.46
