@@ -8,6 +8,10 @@
 /// smaller deviation in every direction. Note: with alpha_lim = 0.25 a face at distance r/2 <=
 /// d_i/2 may be extrapolated by up to 2 a (beyond the neighbour extrema); the pairwise face
 /// limiter (stage 2) bounds it. alpha_lim >= 0.5 keeps midpoint faces within the extrema.
+/// Note: as written in numerics.md 4.6.1 the positivity bound is beta <= (phi - phi_floor) /
+/// (d_i |g|) with phi_floor ~ phi - a away from zero, i.e. beta <= a / (d_i |g|): for positive
+/// fields it is 1/alpha_lim = 4 times stricter than the alpha_lim rule even for smooth data
+/// (open question for numerics.md; implemented as written).
 #pragma once
 
 #include <algorithm>
