@@ -52,6 +52,7 @@ struct GizmoFaceLimiter {
   }
 
  private:
+  /// Sign of x: -1, 0 or +1.
   static int sign(double x) { return (x > 0.0) - (x < 0.0); }
 
   /// phi_+ (delta_1 > 0): phi_max + delta_1, or phi_max |phi_max| / (|phi_max| + delta_1).

@@ -32,7 +32,7 @@ struct HllRiemannT {
     if (!valid_state(L) || !valid_state(R)) return bad_input_star();
     const WaveSpeeds s = Speeds::estimate(L, R, gas);
     StarState st = HllcRiemannT<Speeds>::star(L, R, s, gas);  // S* = v_hll
-    if (st.status & kStatusDegenerate && !(s.left < s.right)) return st;
+    if ((st.status & kStatusDegenerate) && !(s.left < s.right)) return st;
     const double v = st.S;
     const double wl = L.v - v;
     const double wr = R.v - v;

@@ -61,7 +61,7 @@ struct HllcRiemannT {
     if (s.left >= 0.0) return physical_flux(L, gas);
     if (s.right <= 0.0) return physical_flux(R, gas);
     const StarState st = star(L, R, s, gas);
-    // Use the unclipped relation P* = P_K + a_K (S* - v_K) inside U*_K for consistency.
+    // U*_K (Toro 2009 eq. 10.39) needs only S*, not the (possibly clipped) P*.
     return st.S >= 0.0 ? star_flux(L, s.left, st.S, gas) : star_flux(R, s.right, st.S, gas);
   }
 
