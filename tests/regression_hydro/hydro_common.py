@@ -206,3 +206,35 @@ def load_checker(source_dir: str, name: str):
 def fmt(d: Dict[str, object], keys: Sequence[str]) -> str:
     return " ".join(f"{k}={d[k]:.4g}" if isinstance(d.get(k), float) else f"{k}={d.get(k)}"
                     for k in keys)
+
+
+PARTICLE_RTOL = 1e-8  # np1 vs np2 particle state: round-off grown over the run (measured <= 1e-12)
+
+
+def snapshot_difference(snap_a: str, snap_b: str) -> Dict[str, float]:
+    """Largest per-particle difference (matched by ID) of position (/ box side), velocity
+    (/ max |v|) and density (relative) between two snapshots of the same problem."""
+    from gadfly_py.snapshot import read_snapshot
+    sa, sb = read_snapshot(snap_a), read_snapshot(snap_b)
+    a, b = sa.gas, sb.gas
+    oa, ob = np.argsort(np.asarray(a["ParticleIDs"])), np.argsort(np.asarray(b["ParticleIDs"]))
+    L = float(np.max(sa.boxsize)) if np.max(sa.boxsize) > 0 else 1.0
+    va, vb = np.asarray(a["Velocities"])[oa], np.asarray(b["Velocities"])[ob]
+    vmax = max(float(np.max(np.abs(va))), 1e-300)
+    dx = np.abs(np.asarray(a["Coordinates"])[oa] - np.asarray(b["Coordinates"])[ob])
+    dx = np.minimum(dx, L - dx)  # periodic wrap
+    return {"dx": float(np.max(dx)) / L, "dv": float(np.max(np.abs(va - vb))) / vmax,
+            "drho": float(np.max(np.abs(np.asarray(a["Density"])[oa]
+                                        / np.asarray(b["Density"])[ob] - 1.0)))}
+
+
+def assert_particle_agreement(chk: Checker, tag: str, snaps: Dict[int, str],
+                              rtol: float = PARTICLE_RTOL) -> None:
+    """Every particle's x, v, rho agree between the rank counts to ``rtol`` (round-off)."""
+    ranks = sorted(snaps)
+    for r in ranks[1:]:
+        d = snapshot_difference(snaps[ranks[0]], snaps[r])
+        worst = max(d.values())
+        chk.check(worst <= rtol, f"{tag}: np{ranks[0]} vs np{r}: particle states agree, max "
+                                 f"dx/L {d['dx']:.1e}, dv/vmax {d['dv']:.1e}, drho/rho "
+                                 f"{d['drho']:.1e} <= {rtol:g}")

@@ -21,7 +21,8 @@ from __future__ import annotations
 import json
 import os
 
-from hydro_common import (Checker, assert_rank_agreement, check_conservation, conservation,
+from hydro_common import (Checker, assert_particle_agreement, assert_rank_agreement,
+                          check_conservation, conservation,
                           executable, final_snapshot, fit_rate, hydro_parser, load_checker,
                           make_ics, run_case, run_params)
 from gadfly_testlib import setup_paths
@@ -65,7 +66,7 @@ def main() -> None:
         make_ics(args.source_dir, "sod", ic, *opts)
         # particles per unit length on the dense side
         n_lin = (8 * n // 9) if args.dim == 1 else 4 * n
-        by_rank = {}
+        by_rank, snaps = {}, {}
         for np_ in args.ranks:
             name = f"n{n}_np{np_}"
             p = run_params(ic, "", args.t_end, 1.0, args.t_end, args.t_end / 15, **extra)
@@ -84,7 +85,9 @@ def main() -> None:
                 f"{k}={m[k]:.4g}" for k in ERR_KEYS + ("energy_rel", "momentum_rel")))
             check_conservation(chk, name, c, args.max_energy)
             by_rank[np_] = m
+            snaps[np_] = snap
         assert_rank_agreement(chk, f"n{n}", by_rank, ERR_KEYS)
+        assert_particle_agreement(chk, f"n{n}", snaps)
         m1 = by_rank[args.ranks[0]]
         summary["sizes"][n] = {"n_per_length": n_lin, **{k: m1[k] for k in
                                ERR_KEYS + ("energy_rel", "momentum_rel", "steps", "updates",
