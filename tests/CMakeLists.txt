@@ -24,6 +24,9 @@ endforeach()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regression/CMakeLists.txt)
   add_subdirectory(regression)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regression_hydro/CMakeLists.txt)
+    add_subdirectory(regression_hydro)
+  endif()
 endif()
 
 # Python package tests (scripts/ and ics/) under ctest.

@@ -19,7 +19,8 @@ Conservation tolerances (used by every driver, see the brief and numerics.md 8.1
   sum over N particles in an order that follows the domain decomposition, so it moves by a
   few ulp * sqrt(N) (measured: 5e-15 in the 1D tube) but never by one particle mass.
 * momentum: the pair forces are antisymmetric (numerics.md 3.1), so the total momentum
-  changes only by round-off. Normalised by M v_typ (v_typ: u* for Sod, the shock speed for
+  changes only by round-off (the KH ICs carry a net momentum: the change p(t) - p(0) is
+  what is measured). Normalised by M v_typ (v_typ: u* for Sod, the shock speed for
   Sedov, the shear velocity for KH), |p| / (M v_typ) stays below MOM_TOL = 1e-12: the
   round-off of a sum of N momenta each ~ m v_typ is ~ 1e-16 sqrt(N) * (number of steps)^0.5
   ~ 1e-14 for our sizes (measured: 3e-17 to 2e-15); a one-sided force error (a pair applied
@@ -56,6 +57,8 @@ def hydro_parser(description: str):
     p = common_parser(description)
     p.add_argument("--gadfly-1d", default="", help="1D SPH executable (preset sph-1d)")
     p.add_argument("--gadfly-2d", default="", help="2D SPH executable (preset sph-2d)")
+    p.add_argument("--exe", default="", help="run this executable instead (e.g. build/sph-c6/"
+                   "gadfly for the Wendland C6 comparison); must have the problem's dimension")
     p.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
     p.add_argument("--plot-dir", default="", help="write the checkers' PNG plots here")
     return p
@@ -63,9 +66,11 @@ def hydro_parser(description: str):
 
 def executable(args, dim: int) -> str:
     """The executable for ``dim``; exit 77 (skipped) if a 1D/2D one is not built."""
-    if dim == 3:
+    if dim == 3 and not getattr(args, "exe", ""):
         return os.path.abspath(args.gadfly)
     path = args.gadfly_1d if dim == 1 else args.gadfly_2d
+    if getattr(args, "exe", ""):
+        return os.path.abspath(args.exe)
     if not path or not os.access(path, os.X_OK):
         print(f"SKIP: no {dim}D executable at {path!r}: build it with "
               f"'cmake --preset sph-{dim}d && cmake --build --preset sph-{dim}d'")
@@ -143,7 +148,8 @@ def conservation(out: str, ic: str, v_typ: float, snap: Optional[str] = None) ->
     res = {"energy_rel": float(np.max(np.abs(e[:, 1] - E0)) / abs(E0)),
            "energy_rel_end": float(abs(e[-1, 1] - E0) / abs(E0)),
            "mass_rel": float(np.max(np.abs(e[:, 7] - M0)) / M0),
-           "momentum_rel": float(np.max(np.sqrt(np.sum(e[:, 4:7] ** 2, axis=1))) / (M0 * v_typ)),
+           "momentum_rel": float(np.max(np.sqrt(np.sum((e[:, 4:7] - e[0, 4:7]) ** 2, axis=1)))
+                              / (M0 * v_typ)),
            "ekin_end": float(e[-1, 2])}
     snap = snap or final_snapshot(out)
     with h5py.File(ic if ic.endswith(".hdf5") else ic + ".hdf5", "r") as f:
@@ -163,7 +169,7 @@ def check_conservation(chk: Checker, tag: str, c: Dict[str, float],
     chk.check(c["mass_rel"] <= MASS_RTOL,
               f"{tag}: total mass constant, max |dM|/M = {c['mass_rel']:.2e} <= {MASS_RTOL:g}")
     chk.check(c["momentum_rel"] <= MOM_TOL,
-              f"{tag}: momentum max |p|/(M v_typ) = {c['momentum_rel']:.2e} <= {MOM_TOL:g}")
+              f"{tag}: momentum max |p-p0|/(M v_typ) = {c['momentum_rel']:.2e} <= {MOM_TOL:g}")
     if energy_tol is not None:
         chk.check(c["energy_rel"] <= energy_tol,
                   f"{tag}: energy max |dE|/E = {c['energy_rel']:.3e} <= {energy_tol:g}")

@@ -125,7 +125,7 @@ def main() -> None:
         check_conservation(chk, f"np{np_}", m, args.max_energy)
         if args.max_energy is None:
             chk.figure(f"np{np_}: energy max |dE|/E = {m['energy_rel']:.3e} "
-                       "(asserted by the energy_check test)")
+                       "(asserted by the summary_check known-failure test)")
         by_rank[np_] = m
     assert_rank_agreement(chk, tag0, by_rank, RANK_KEYS)
     assert_particle_agreement(chk, tag0, {r: by_rank[r]["snap"] for r in by_rank})
