@@ -91,19 +91,23 @@ hydro_test(NAME sod1d.mach100 SCRIPT sod.py TIMEOUT 300
 hydro_test(NAME sod3d.std.n16 SCRIPT sod.py TIMEOUT 600 FIXTURES_SETUP sod3d_std_n16
            ARGS --dim 3 --sizes 16 --max-l1-density 0.032 --max-l1-velocity 0.094
                 --max-l1-pressure 0.047)
-#    Plateau target (numerics.md 8.1: P*, u* within 3 % in 3D): missed, P* is 28 % high at
-#    16 across (the contact pressure defect of docs/validation.md).
+#    Plateau target (numerics.md 8.1: P*, u* within 3 % in 3D): missed. The pressure of the
+#    left star region (rarefaction tail to contact) is 29 % high at 16 across and 32 % at 32
+#    across (it does not converge; 1D is within 1e-3): docs/validation.md, "3D Sod defect".
 known_failure(NAME sod3d.std.n16.plateau SUMMARY ${B}/sod3d.std.n16.json FIXTURE sod3d_std_n16
-              LABEL regression ASSERTS "sizes.16.p_star_error<=0.03")
-#    Mach 1.5 and Mach 100 at 8 across (2304 particles): measured values + 25 %.
-hydro_test(NAME sod3d.mach1.5.n8 SCRIPT sod.py TIMEOUT 300
-           ARGS --dim 3 --sizes 8 --mach 1.5 --max-l1-density 0.037 --max-l1-velocity 0.136
-                --max-l1-pressure 0.057)
-#    measured l1 rho 0.0295 v 0.109 P 0.0456; energy 8.3e-4 (target 1e-3); P* +23 %
-hydro_test(NAME sod3d.mach100.n8 SCRIPT sod.py TIMEOUT 300
-           ARGS --dim 3 --sizes 8 --mach 100 --max-l1-density 0.086 --max-l1-velocity 0.131
-                --max-l1-pressure 0.069)
-#    measured l1 rho 0.0686 v 0.105 P 0.0552; P* +73 %
+              LABEL regression ASSERTS "sizes.16.p_star_error<=0.03"
+              "sizes.16.left_star_p_error<=0.03" "sizes.16.left_star_u_error<=0.03")
+#    Mach 1.5 and Mach 100 (P_R from the shock relations, ics/make_ics.py --mach) at 16
+#    across: measured values + 20 %. The plateau misses its target here too (P* +23 % and
+#    +68 %: same defect), reported in the summary JSON and docs/validation.md.
+hydro_test(NAME sod3d.mach1.5.n16 SCRIPT sod.py TIMEOUT 600
+           ARGS --dim 3 --sizes 16 --mach 1.5 --max-l1-density 0.030 --max-l1-velocity 0.092
+                --max-l1-pressure 0.043)
+#    measured l1 rho 0.0244 v 0.0768 P 0.0356
+hydro_test(NAME sod3d.mach100.n16 SCRIPT sod.py TIMEOUT 600
+           ARGS --dim 3 --sizes 16 --mach 100 --max-l1-density 0.064 --max-l1-velocity 0.090
+                --max-l1-pressure 0.058)
+#    measured l1 rho 0.0529 v 0.0745 P 0.0481
 
 # 3. Sedov-Taylor 3D, 32^3 cubic lattice, E = 1 in the 32 central particles, t = 0.05
 #    (R_s = 0.3475), default time stepping (individual steps, wake-up on).
@@ -132,8 +136,10 @@ hydro_test(NAME sedov2d.wakeup SCRIPT sedov.py TIMEOUT 300
 # ---------------------------------------------------------------------------------------
 # Slow: the resolutions of docs/validation.md.
 # 5. Sod 3D at 32 across (147456 particles), default SPH: the brief's target L1(rho) <= 0.030.
-hydro_test(NAME sod3d.std.n32 SCRIPT sod.py LABELS slow TIMEOUT 7200
+hydro_test(NAME sod3d.std.n32 SCRIPT sod.py LABELS slow TIMEOUT 7200 FIXTURES_SETUP sod3d_std_n32
            ARGS --dim 3 --sizes 32 --max-l1-density 0.030)
+known_failure(NAME sod3d.std.n32.plateau SUMMARY ${B}/sod3d.std.n32.json FIXTURE sod3d_std_n32
+              LABEL slow ASSERTS "sizes.32.left_star_p_error<=0.03")
 # 6. M4 with DesNumNgb 32 and Wendland C6 (295) at 16 across; L1 target as 5 (measured
 #    values are in docs/validation.md: both miss it at 16 across).
 hydro_test(NAME sod3d.std.n16.m4_32 SCRIPT sod.py LABELS slow TIMEOUT 1800

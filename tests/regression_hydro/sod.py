@@ -28,7 +28,29 @@ from hydro_common import (Checker, assert_particle_agreement, assert_rank_agreem
 from gadfly_testlib import setup_paths
 
 ERR_KEYS = ("l1_density", "l1_velocity", "l1_pressure", "l1p_density", "l1p_velocity",
-            "l1p_pressure", "p_star_error", "u_star_error")
+            "l1p_pressure", "p_star_error", "u_star_error", "left_star_p_error",
+            "left_star_u_error", "right_star_p_error", "right_star_u_error")
+
+
+def star_states(snap: str, setup_mod) -> dict:
+    """Mean P and v_x in the middle 60 % of the left star region (rarefaction tail to contact)
+    and of the right one (contact to shock) of the interface at x = 1, relative to P*, u*.
+    Unlike the checker's p_star (a median over both), these separate the two sides."""
+    from gadfly_py.checktools import gas_state
+    from gadfly_py.snapshot import read_snapshot
+    sn = read_snapshot(snap)
+    st = setup_mod.setup_from_snapshot(sn)
+    gs = gas_state(sn, st.gamma)
+    x, v, P = gs["pos"][:, 0], gs["vel"][:, 0], gs["P"]
+    pos, rs = st.positions(sn.time), st.solver
+    out = {}
+    for side, a, b in (("left", pos["left_tail"], pos["contact"]),
+                       ("right", pos["contact"], pos["right_shock"])):
+        w = b - a
+        sel = (x > a + 0.2 * w) & (x < b - 0.2 * w)
+        out[f"{side}_star_p_error"] = float(abs(P[sel].mean() / rs.p_star - 1.0))
+        out[f"{side}_star_u_error"] = float(abs(v[sel].mean() / rs.u_star - 1.0))
+    return out
 
 
 def main() -> None:
@@ -78,6 +100,7 @@ def main() -> None:
                 plot = os.path.join(args.plot_dir, f"{tag0}_n{n}.png")
             res = cs.check(snap, plot_path=plot)
             m = dict(res.measured)
+            m.update(star_states(snap, cs))
             c = conservation(run["out"], ic, v_typ=m["u_star_exact"])
             m.update(c)
             m.update({k: run[k] for k in ("steps", "updates", "woken", "wall")})
