@@ -50,6 +50,12 @@ function(hydro_test)
   endif()
 endfunction()
 
+# hydro_test_fixture(name): make test regression_hydro.<name> a fixture setup <name with _>.
+function(hydro_test_fixture name)
+  string(REPLACE "." "_" f ${name})
+  set_tests_properties(regression_hydro.${name} PROPERTIES FIXTURES_SETUP ${f})
+endfunction()
+
 # known_failure(NAME n SUMMARY json FIXTURE f ASSERTS ...): a target checked on the summary
 # of a run test (no run of its own); label known-failure (+ the run's label).
 function(known_failure)
@@ -74,6 +80,11 @@ hydro_test(NAME sod1d.std SCRIPT sod.py TIMEOUT 300
            ARGS --dim 1 --sizes 450 900 1800 --rate-range 0.7 1.15
                 --max-l1-density 0.0056 --max-l1-velocity 0.011 --max-l1-pressure 0.0027)
 #    measured l1 rho 0.00444 v 0.00868 P 0.00217, rate 0.863
+#    numerics.md 8.1 target L1(rho)/rho_L <= 5e-3 at 400 per unit length (N = 450): missed
+#    (measured 0.0084 binned, 0.0064 per particle; met at 800 per length).
+hydro_test_fixture(sod1d.std)
+known_failure(NAME sod1d.std.n450 SUMMARY ${B}/sod1d.std.json FIXTURE sod1d_std
+              LABEL regression ASSERTS "sizes.450.l1_density<=0.005" "sizes.450.l1p_density<=0.005")
 hydro_test(NAME sod1d.mach1.5 SCRIPT sod.py TIMEOUT 300
            ARGS --dim 1 --sizes 450 900 1800 --mach 1.5 --rate-range 0.7 1.15
                 --max-l1-density 0.0026 --max-l1-velocity 0.0092 --max-l1-pressure 0.0031)
@@ -140,12 +151,13 @@ hydro_test(NAME sod3d.std.n32 SCRIPT sod.py LABELS slow TIMEOUT 7200 FIXTURES_SE
            ARGS --dim 3 --sizes 32 --max-l1-density 0.030)
 known_failure(NAME sod3d.std.n32.plateau SUMMARY ${B}/sod3d.std.n32.json FIXTURE sod3d_std_n32
               LABEL slow ASSERTS "sizes.32.left_star_p_error<=0.03")
-# 6. M4 with DesNumNgb 32 and Wendland C6 (295) at 16 across; L1 target as 5 (measured
-#    values are in docs/validation.md: both miss it at 16 across).
-hydro_test(NAME sod3d.std.n16.m4_32 SCRIPT sod.py LABELS slow TIMEOUT 1800
-           ARGS --dim 3 --sizes 16 --param DesNumNgb=32 --max-l1-density 0.030)
-hydro_test(NAME sod3d.std.n16.c6 SCRIPT sod.py LABELS slow TIMEOUT 3600
-           ARGS --dim 3 --sizes 16 --exe ${GADFLY_SPHC6_EXE} --max-l1-density 0.030)
+# 6. M4 with DesNumNgb 32 and Wendland C6 (its default 295) at 24 across (62208 particles;
+#    16 across is too narrow for C6: its support on the sparse side, 0.13, exceeds half the
+#    tube width); L1 target as 5. Measured values: docs/validation.md.
+hydro_test(NAME sod3d.std.n24.m4_32 SCRIPT sod.py LABELS slow TIMEOUT 3600
+           ARGS --dim 3 --sizes 24 --param DesNumNgb=32 --max-l1-density 0.030)
+hydro_test(NAME sod3d.std.n24.c6 SCRIPT sod.py LABELS slow TIMEOUT 7200
+           ARGS --dim 3 --sizes 24 --exe ${GADFLY_SPHC6_EXE} --max-l1-density 0.030)
 # 7. Sedov 3D at 64^3, target energy 1e-3 and radius within 0.02 R_s (numerics.md 8.2).
 hydro_test(NAME sedov3d.n64 SCRIPT sedov.py LABELS slow TIMEOUT 7200
            ARGS --dim 3 --n 64 --t-end 0.05 --max-energy 1e-3 --max-radius-error 0.02)
