@@ -12,11 +12,11 @@ For each problem and kernel it makes the ICs (ics/make_ics.py), runs gadfly and 
 
 Kernels: M4 (cubic spline) with DesNumNgb 32 (build/release/gadfly) and Wendland C6 with its
 default 295 neighbours (build/sph-c6/gadfly: ``cmake --preset sph-c6 && cmake --build
---preset sph-c6``). Problems: Sod 3D (stacked lattices, 8 across the dense side by default:
-2304 particles, t = 0.15) and Sedov 3D (16^3 lattice, t = 0.05). This is a benchmark, never a
+--preset sph-c6``). Problems: Sod 3D (stacked lattices, 16 across the dense side by default:
+18432 particles, t = 0.15) and Sedov 3D (32^3 lattice, t = 0.05). This is a benchmark, never a
 test: the numbers depend on the machine and its load (check ``uptime``).
 
-    python3 scripts/bench_hydro.py [--sod-n 8] [--sedov-n 16] [--ranks 1] [--kernels m4 c6]
+    python3 scripts/bench_hydro.py [--sod-n 16] [--sedov-n 32] [--ranks 1] [--kernels m4 c6]
 """
 
 from __future__ import annotations
@@ -72,8 +72,8 @@ def run(problem: str, n: int, kernel: str, ranks: int, work: Path, mpirun: list)
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--sod-n", type=int, default=8, help="Sod: particles across (dense side)")
-    ap.add_argument("--sedov-n", type=int, default=16, help="Sedov: particles per side")
+    ap.add_argument("--sod-n", type=int, default=16, help="Sod: particles across (dense side)")
+    ap.add_argument("--sedov-n", type=int, default=32, help="Sedov: particles per side")
     ap.add_argument("--ranks", type=int, nargs="+", default=[1])
     ap.add_argument("--kernels", nargs="+", default=["m4", "c6"], choices=sorted(KERNELS))
     ap.add_argument("--workdir", default=None)

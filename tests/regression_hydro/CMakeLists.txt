@@ -161,9 +161,19 @@ hydro_test(NAME sod3d.std.n24.c6 SCRIPT sod.py LABELS slow TIMEOUT 7200
 # 7. Sedov 3D at 64^3, target energy 1e-3 and radius within 0.02 R_s (numerics.md 8.2).
 hydro_test(NAME sedov3d.n64 SCRIPT sedov.py LABELS slow TIMEOUT 7200
            ARGS --dim 3 --n 64 --t-end 0.05 --max-energy 1e-3 --max-radius-error 0.02)
-# 8. Kelvin-Helmholtz 2D (McNally), 64 per unit length, t = 1.5: growth time ~0.7
-#    (numerics.md 8.3) within [0.5, 1.0]; measured: no growth (M decays), so also
-#    known-failure. Mixing: the mixed mass fraction must at least become non-zero.
+# 8. Kelvin-Helmholtz 2D (McNally). M(t) decays while the non-eigenmode part of the initial
+#    v_y dies out (t < 0.4-0.5 at both resolutions), so the growth is fitted over the linear
+#    phase 0.5 <= t <= 1.5. Target: growth time ~0.7 (numerics.md 8.3) within [0.5, 0.9]
+#    (+-30 %, our tolerance for "~"). The McNally reference curve is not available: the
+#    reference M(t) is a gadfly run at 128 per unit length (kh_reference_n128.txt, written
+#    by kh2d.n128), not a converged solution.
+#    kh2d.n128: measured growth time 0.773 (passes); writes the reference table.
+hydro_test(NAME kh2d.n128 SCRIPT kh.py LABELS slow TIMEOUT 7200
+           ARGS --n 128 --t-end 1.5 --fit-window 0.5 1.5 --growth-time-range 0.5 0.9
+                --write-reference ${B}/kh2d.n128/reference.txt)
+#    kh2d.n64: measured growth time 1.91 (M(1.5)/M(0) = 0.56) and max |M/M_ref - 1| = 0.77 up
+#    to t = 1.5 against the n128 reference (allowed 0.2, a loose form of numerics.md's 5 %):
+#    SPH at 64 per length suppresses the instability. known-failure.
 hydro_test(NAME kh2d.n64 SCRIPT kh.py LABELS "slow;known-failure" TIMEOUT 3600
-           ARGS --n 64 --t-end 1.5 --fit-window 0.2 1.2 --growth-time-range 0.5 1.0
-                --min-mixed 0.01)
+           ARGS --n 64 --t-end 1.5 --fit-window 0.5 1.5 --growth-time-range 0.5 0.9
+                --reference ${HYDRO_DIR}/kh_reference_n128.txt --max-reference-error 0.2)
