@@ -127,10 +127,9 @@ hydro_test(NAME sod3d.mach100.n16 SCRIPT sod.py TIMEOUT 600
 #    0.22, 0.003 (measured + ~20-100 %: the scatter is a small number).
 hydro_test(NAME sedov3d.n32 SCRIPT sedov.py TIMEOUT 600 FIXTURES_SETUP sedov3d_n32
            ARGS --dim 3 --n 32 --t-end 0.05 --max-radius-error 0.03 --max-edge-error 0.065
-                --max-l1-density 0.22 --max-angular-scatter 0.003)
-#    Energy target |dE|/E < 1e-3 (brief, numerics.md 8.2): measured 1.10e-3 at t = 0.05.
-known_failure(NAME sedov3d.n32.energy SUMMARY ${B}/sedov3d.n32.json FIXTURE sedov3d_n32
-              LABEL regression ASSERTS "wake.energy_rel<=1e-3")
+                --max-l1-density 0.22 --max-angular-scatter 0.003 --max-energy 1e-3)
+#    Energy target |dE|/E < 1e-3 (brief, numerics.md 8.2): measured 6.1e-4 at t = 0.05 since
+#    the CFL step also takes the symmetric signal speed of the last force loop (1.1e-3 before).
 
 # 4. Sedov-Taylor 2D, 64^2, CourantFac 0.05 (small CFL: a large spread of time bins), with
 #    and without the wake-up. With it (measured): energy 5.7e-4 (target 1e-3), radius_error

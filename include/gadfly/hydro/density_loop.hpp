@@ -231,7 +231,9 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
       p.cost[i] = static_cast<float>(s.count);
       p.drho_dh[i] = s.drho_dh;
       p.shock_r[i] = s.shock_r / s.rho;
-      p.vsig_max[i] = std::max(s.vsig, 2 * p.sound_speed[i]);  // includes j = i
+      // Includes j = i; the symmetric signal speed of the last force loop (pairs inside H_j
+      // only) is kept when larger, so the new step also respects neighbours with larger H.
+      p.vsig_max[i] = std::max({s.vsig, 2 * p.sound_speed[i], p.vsig_max[i]});
       p.min_ngb_bin[i] = static_cast<std::int8_t>(s.min_bin);
     }
     todo.swap(next);
