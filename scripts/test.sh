@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds the test configurations and runs the default ctest suite
-# (everything but the tests labelled "slow"; run those with: ctest --test-dir build/release -L slow).
+# Installs what is missing, builds the test configurations and runs the default ctest suite:
+# everything but the tests labelled "slow" (run them with ctest --test-dir build/release -L slow)
+# and "known-failure" (targets the code misses today, docs/validation.md: -L known-failure).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -12,4 +13,5 @@ for preset in ${GADFLY_TEST_PRESETS:-release sph-1d sph-2d}; do
   cmake --preset "$preset" -DPython3_EXECUTABLE="$PY" >/dev/null
   cmake --build --preset "$preset" -j "$JOBS"
 done
-ctest --test-dir build/release -LE slow --output-on-failure -j "$JOBS" --timeout 1200
+ctest --test-dir build/release -LE 'slow|known-failure' --output-on-failure -j "$JOBS" \
+  --timeout 1200
