@@ -43,15 +43,7 @@ Simulation::Simulation(const mpi::Communicator& comm, params::ParameterSet param
       overwrite_(overwrite),
       decomposition_(domain::DomainParams{0.1, settings_.domain_imbalance_tolerance - 1.0}),
       timers_({"domain", "treebuild", "density", "hydro", "drift", "timeline", "io", "logs"}) {
-  sph_settings_.gamma = params_.get_double("GammaAdiabatic");
-  sph_settings_.alpha_visc = params_.get_double("ArtBulkViscConst");
-  sph_settings_.viscosity_switch = static_cast<int>(params_.get_int("ViscositySwitch"));
-  sph_settings_.alpha_max = params_.get_double("ViscosityAlphaMax");
-  sph_settings_.alpha_min = params_.get_double("ViscosityAlphaMin");
-  sph_settings_.decay_length = params_.get_double("ViscosityDecayLength");
-  sph_settings_.alpha_cond = params_.get_double("ArtCondConstant");
-  sph_settings_.wake_factor = params_.get_double("WakeUpFactor");
-  sph_settings_.max_bin_delta = static_cast<int>(params_.get_int("TimeBinNeighbourMaxDelta"));
+  sph_settings_ = hydro::sph::read_sph_settings(params_);
   courant_fac_ = params_.get_double("CourantFac");
   log::info("HYDRO: " + std::string(config::kHydroName) + " with the " +
             std::string(config::kKernelName) + " kernel, DesNumNgb " +

@@ -231,6 +231,20 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
 
 }  // namespace
 
+SphSettings read_sph_settings(const params::ParameterSet& p) {
+  SphSettings s;
+  s.gamma = p.get_double("GammaAdiabatic");
+  s.alpha_visc = p.get_double("ArtBulkViscConst");
+  s.viscosity_switch = static_cast<int>(p.get_int("ViscositySwitch"));
+  s.alpha_max = p.get_double("ViscosityAlphaMax");
+  s.alpha_min = p.get_double("ViscosityAlphaMin");
+  s.decay_length = p.get_double("ViscosityDecayLength");
+  s.alpha_cond = p.get_double("ArtCondConstant");
+  s.wake_factor = p.get_double("WakeUpFactor");
+  s.max_bin_delta = static_cast<int>(p.get_int("TimeBinNeighbourMaxDelta"));
+  return s;
+}
+
 void init_entropy(particles::ParticleStore& p, const std::vector<std::size_t>& gas, double gamma) {
   for (std::size_t i : gas) {
     p.entropy[i] = (gamma - 1) * p.u[i] / std::pow(p.rho[i], gamma - 1);

@@ -11,6 +11,7 @@
 
 #include "gadfly/core/box.hpp"
 #include "gadfly/mpi/communicator.hpp"
+#include "gadfly/params/parameters.hpp"
 #include "gadfly/particles/particle_store.hpp"
 
 namespace gadfly::hydro::sph {
@@ -27,6 +28,9 @@ struct SphSettings {
   double wake_factor = 4.1;     ///< WakeUpFactor (0: no wake-ups)
   int max_bin_delta = 2;        ///< TimeBinNeighbourMaxDelta
 };
+
+/// Read the SPH settings from the Hydro and Time sections of the parameters.
+SphSettings read_sph_settings(const params::ParameterSet& p);
 
 /// Statistics of one force evaluation (this rank).
 struct ForceStats {
