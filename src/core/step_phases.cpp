@@ -46,9 +46,13 @@ void Simulation::close_segment() {
   // (the pairs paid their arrears then, and their first half-kicks now).
 }
 
-IntTime Simulation::find_next_sync_point() const {
+IntTime Simulation::find_next_sync_point() const { return earliest_step_end(false); }
+
+IntTime Simulation::earliest_step_end(bool with_new_steps) const {
   IntTime next = time::kTimelineEnd;
-  for (std::size_t i = 0; i < particles_.size(); ++i) next = std::min(next, particles_.ti_end[i]);
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    next = std::min(next, with_new_steps && is_active(i) ? particles_.ti_end_new[i]
+                                                         : particles_.ti_end[i]);
   return comm_.min(static_cast<long long>(next));
 }
 
@@ -190,10 +194,7 @@ void Simulation::compute_hydro_forces() {
   const auto active = active_gas();
   if (comm_.sum(static_cast<long long>(particles_.n_gas())) == 0) return;
   // The next sync point: a woken particle ends its step there (GIZMO's choice, numerics 5.5).
-  IntTime next = time::kTimelineEnd;
-  for (std::size_t i = 0; i < particles_.size(); ++i)
-    next = std::min(next, is_active(i) ? particles_.ti_end_new[i] : particles_.ti_end[i]);
-  next = comm_.min(static_cast<long long>(next));
+  const IntTime next = earliest_step_end(true);
   const auto st = hydro::sph::compute_forces(comm_, box_, particles_, active, sph_settings_,
                                              ti_current_, next, timeline_.tick_length());
   timers_.add(kTreeBuild, st.tree_seconds);
@@ -223,10 +224,8 @@ void Simulation::finish_step() {
       particles_.entropy_pred[i] = particles_.entropy[i] - particles_.prepaid_entropy[i];
       particles_.u[i] = particles_.entropy_pred[i] * std::pow(particles_.rho[i], gm1) / gm1;
     }
-    const IntTime step = particles_.ti_end_new[i] - ti_current_;
-    int bin = 0;
-    while ((IntTime(1) << bin) < step) ++bin;
-    particles_.time_bin[i] = static_cast<std::int8_t>(step > 0 ? bin : 0);
+    particles_.time_bin[i] =
+        static_cast<std::int8_t>(time::bin_of_step(particles_.ti_end_new[i] - ti_current_));
     particles_.ti_begin[i] = ti_current_;
     particles_.ti_end[i] = particles_.ti_end_new[i];
     particles_.ti_wake[i] = -1;

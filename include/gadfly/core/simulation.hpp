@@ -65,6 +65,8 @@ class Simulation {
   void prepare_output_dir();
   void start_segment(double t_begin);
   std::vector<std::size_t> active_gas() const;
+  /// Earliest end of a step over all ranks; with_new_steps: the active particles' new steps.
+  IntTime earliest_step_end(bool with_new_steps) const;
   bool is_active(std::size_t i) const { return particles_.ti_end[i] == ti_current_; }
   double current_time() const;
 

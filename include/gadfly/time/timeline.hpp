@@ -46,6 +46,18 @@ inline bool is_active(IntTime ti, int bin) {
   return bin == 0 || (ti & ((IntTime(1) << bin) - 1)) == 0;
 }
 
+/// End of a step of bin b begun at tick begin (bin 0: the zero step, which ends where it began).
+inline IntTime step_end(IntTime begin, int bin) {
+  return bin == 0 ? begin : begin + (IntTime(1) << bin);
+}
+
+/// Bin of a step of the given length in ticks (a power of two; 0 for a zero step).
+inline int bin_of_step(IntTime step) {
+  int bin = 0;
+  while ((IntTime(1) << bin) < step) ++bin;
+  return bin;
+}
+
 /// Next sync tick after ti for a particle in bin b (ti is assumed to be one of its sync points).
 inline IntTime next_sync(IntTime ti, int bin) {
   const IntTime step = IntTime(1) << bin;

@@ -11,6 +11,7 @@
 #include "gadfly/kernels/kernels.hpp"
 #include "gadfly/mpi/import_export.hpp"
 #include "gadfly/time/pair_schedule.hpp"
+#include "gadfly/time/timeline.hpp"
 #include "gadfly/tree/octree.hpp"
 
 namespace gadfly::hydro::sph {
@@ -21,7 +22,7 @@ using Kernel = kernels::DefaultKernel<kDim>;
 time::StepSchedule schedule_of(const particles::ParticleStore& p, std::size_t i) {
   time::StepSchedule s;
   s.begin = p.ti_begin[i];
-  s.end_sched = p.time_bin[i] == 0 ? p.ti_begin[i] : p.ti_begin[i] + (IntTime(1) << p.time_bin[i]);
+  s.end_sched = time::step_end(p.ti_begin[i], p.time_bin[i]);
   s.wake = p.ti_wake[i];
   s.end = p.ti_end[i];
   s.end_new = p.ti_end_new[i];
@@ -170,8 +171,7 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
       [&](const Side& a) {
         ForceResult res;
         const bool a_active = a.sched.end == now;
-        int a_bin = 0;  // the bin of the step the active side starts now
-        for (IntTime step = a.sched.end_new - now; step > 1; step >>= 1) ++a_bin;
+        const int a_bin = time::bin_of_step(a.sched.end_new - now);  // its new step's bin
         tree.for_each_symmetric(a.pos, a.radius, [&](std::size_t j, const Vec3& dx, double r2) {
           if (p.id[j] == a.id || r2 == 0) return;
           const bool j_active = p.ti_end[j] == now;
