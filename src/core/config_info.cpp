@@ -6,7 +6,7 @@ namespace gadfly {
 
 std::vector<std::pair<std::string, std::string>> build_configuration() {
   using namespace config;
-  return {
+  std::vector<std::pair<std::string, std::string>> out = {
       {"GADFLY_VERSION", std::string(kVersion)},
       {"GADFLY_GIT_HASH", std::string(kGitHash)},
       {"GADFLY_CONFIG_NAME", kConfigName.empty() ? "custom" : std::string(kConfigName)},
@@ -16,6 +16,11 @@ std::vector<std::pair<std::string, std::string>> build_configuration() {
       {"GADFLY_HYDRO", std::string(kHydroName)},
       {"GADFLY_BUILD_TYPE", std::string(kBuildType)},
   };
+  if constexpr (kHydro == HydroKind::MFM) {
+    out.insert(out.end() - 1, {"GADFLY_RIEMANN", std::string(kRiemannName)});
+    out.insert(out.end() - 1, {"GADFLY_LIMITER", std::string(kLimiterName)});
+  }
+  return out;
 }
 
 std::string format_build_configuration() {

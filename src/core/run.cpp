@@ -33,6 +33,7 @@ void Simulation::run() {
     log_step();                        // progress line, info.txt, cpu.txt, energy.txt
   }
   close_segment();  // the snapshot at TimeMax
+  if constexpr (config::kHydro == config::HydroKind::MFM) report_mfm_counters(true);
   log::info("END: reached TimeMax = " + std::to_string(settings_.time_max) + " after " +
             std::to_string(step_) + " steps");
 }

@@ -44,8 +44,14 @@ Simulation::Simulation(const mpi::Communicator& comm, params::ParameterSet param
       decomposition_(domain::DomainParams{0.1, settings_.domain_imbalance_tolerance - 1.0}),
       timers_({"domain", "treebuild", "density", "hydro", "drift", "timeline", "io", "logs"}) {
   sph_settings_ = hydro::sph::read_sph_settings(params_);
+  if constexpr (config::kHydro == config::HydroKind::MFM)
+    mfm_settings_ = hydro::mfm::read_mfm_settings(params_);
   courant_fac_ = params_.get_double("CourantFac");
-  log::info("HYDRO: " + std::string(config::kHydroName) + " with the " +
+  std::string scheme(config::kHydroName);
+  if constexpr (config::kHydro == config::HydroKind::MFM)
+    scheme += " (Riemann " + std::string(config::kRiemannName) + ", limiters " +
+              std::string(config::kLimiterName) + ")";
+  log::info("HYDRO: " + scheme + " with the " +
             std::string(config::kKernelName) + " kernel, DesNumNgb " +
             std::to_string(density_settings_.des_num_ngb) +
             (params_.get_double("DesNumNgb") > 0 ? "" : " (the kernel's recommended number)"));

@@ -5,10 +5,14 @@
 #include "gadfly/core/error.hpp"
 #include "gadfly/core/simulation.hpp"
 #include "gadfly/hydro/density.hpp"
+#include "gadfly/hydro/mfm/mfm_scheme.hpp"
 #include "gadfly/log/logger.hpp"
 #include "gadfly/tree/geometry.hpp"
 
 namespace gadfly {
+namespace {
+constexpr bool kMfm = config::kHydro == config::HydroKind::MFM;
+}  // namespace
 
 void Simulation::start_segment(double t_begin) {
   segment_begin_ = t_begin;
@@ -80,13 +84,14 @@ void Simulation::drift_to(IntTime ti) {
   const double gamma = sph_settings_.gamma;
   for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
     for (int d = 0; d < 3; ++d) particles_.vel_pred[i][d] += particles_.acc_hydro[i][d] * dt;
-    particles_.entropy_pred[i] = std::max(0.5 * particles_.entropy_pred[i],
-                                          particles_.entropy_pred[i] +
-                                              particles_.dentropy_dt[i] * dt);
+    particles_.thermal_pred[i] = std::max(0.5 * particles_.thermal_pred[i],
+                                          particles_.thermal_pred[i] +
+                                              particles_.dthermal_dt[i] * dt);
     const double phi = std::clamp(particles_.div_v[i] * dt, -0.3, 0.3);
     particles_.rho[i] *= std::exp(-phi);
     particles_.hsml[i] = std::min(particles_.hsml[i] * std::exp(phi / kDim), h_cap);
-    particles_.pressure[i] = particles_.entropy_pred[i] * std::pow(particles_.rho[i], gamma);
+    particles_.pressure[i] = kMfm ? (gamma - 1) * particles_.rho[i] * particles_.thermal_pred[i]
+                                  : particles_.thermal_pred[i] * std::pow(particles_.rho[i], gamma);
     particles_.sound_speed[i] = std::sqrt(gamma * particles_.pressure[i] / particles_.rho[i]);
   }
   ti_current_ = ti;
@@ -117,6 +122,7 @@ void Simulation::compute_density() {
   opts.max_hsml = density_settings_.max_hsml;
   opts.min_hsml = density_settings_.min_gas_hsml;
   opts.guess_hsml = !has_smoothing_lengths_;
+  opts.own_mass_density = kMfm;
   if (!gas_initialised_) {  // sound speeds from u for the first signal speeds
     for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
       particles_.vel_pred[i] = particles_.vel[i];
@@ -133,6 +139,17 @@ void Simulation::compute_density() {
                  "smoothing-length limit (MaxHsml or half the periodic box) with N != DesNumNgb");
   has_smoothing_lengths_ = true;
   log::ScopedTimer t(timers_, kHydro);
+  if constexpr (kMfm) {
+    if (!gas_initialised_) {
+      for (std::size_t i : active) particles_.thermal[i] = particles_.thermal_pred[i] = particles_.u[i];
+      gas_initialised_ = true;
+    }
+    hydro::mfm::update_pressure(particles_, active, mfm_settings_.pair.gamma);
+    const auto st = hydro::mfm::compute_gradients(comm_, box_, particles_, active, mfm_counters_);
+    timers_.add(kTreeBuild, st.tree_seconds);
+    for (std::size_t i = particles_.n_gas(); i < particles_.size(); ++i) particles_.cost[i] = 1;
+    return;
+  }
   if (!gas_initialised_) {
     hydro::sph::init_entropy(particles_, active, sph_settings_.gamma);
     for (std::size_t i : active)
@@ -164,7 +181,15 @@ void Simulation::assign_time_steps() {
     double dt = settings_.max_size_timestep;
     const char* criterion = "MaxSizeTimestep";
     const bool gas = i < particles_.n_gas();
-    if (gas && particles_.vsig_max[i] > 0) {
+    if (kMfm && gas && particles_.vsig_max[i] > 0) {
+      // GIZMO CFL: dt = C dx / (v_sig / 2), dx = V^(1/D) (numerics.md 5.1).
+      const double dx = std::pow(particles_.mass[i] / particles_.rho[i], 1.0 / kDim);
+      const double dt_cfl = courant_fac_ * dx / (0.5 * particles_.vsig_max[i]);
+      if (dt_cfl < dt) {
+        dt = dt_cfl;
+        criterion = "CFL (CourantFac dx / (v_sig / 2))";
+      }
+    } else if (gas && particles_.vsig_max[i] > 0) {
       // GADGET-2 CFL on the kernel support: dt = C H / max_j v_sig,ij (numerics.md 3.5).
       const double dt_cfl = courant_fac_ * particles_.hsml[i] / particles_.vsig_max[i];
       if (dt_cfl < dt) {
@@ -195,10 +220,20 @@ void Simulation::compute_hydro_forces() {
   if (comm_.sum(static_cast<long long>(particles_.n_gas())) == 0) return;
   // The next sync point: a woken particle ends its step there (GIZMO's choice, numerics 5.5).
   const IntTime next = earliest_step_end(true);
-  const auto st = hydro::sph::compute_forces(comm_, box_, particles_, active, sph_settings_,
-                                             ti_current_, next, timeline_.tick_length());
-  timers_.add(kTreeBuild, st.tree_seconds);
-  timers_.add(kHydro, st.loop_seconds);
+  if constexpr (kMfm) {
+    const auto st =
+        hydro::mfm::compute_fluxes(comm_, box_, particles_, active, mfm_settings_, ti_current_,
+                                   next, timeline_.tick_length(), mfm_counters_);
+    timers_.add(kTreeBuild, st.tree_seconds);
+    timers_.add(kHydro, st.loop_seconds);
+    exchange_energy_error_ = st.exchange_energy_error;
+    max_exchange_energy_error_ = std::max(max_exchange_energy_error_, exchange_energy_error_);
+  } else {
+    const auto st = hydro::sph::compute_forces(comm_, box_, particles_, active, sph_settings_,
+                                               ti_current_, next, timeline_.tick_length());
+    timers_.add(kTreeBuild, st.tree_seconds);
+    timers_.add(kHydro, st.loop_seconds);
+  }
   // Cut the flagged steps short; the pairs of this sync point saw the old ends.
   long long woken = 0;
   for (std::size_t j = 0; j < particles_.n_gas(); ++j) {
@@ -221,8 +256,9 @@ void Simulation::finish_step() {
       // The synchronised state: everything paid so far minus what was paid beyond now.
       for (int d = 0; d < 3; ++d)
         particles_.vel_pred[i][d] = particles_.vel[i][d] - particles_.prepaid_vel[i][d];
-      particles_.entropy_pred[i] = particles_.entropy[i] - particles_.prepaid_entropy[i];
-      particles_.u[i] = particles_.entropy_pred[i] * std::pow(particles_.rho[i], gm1) / gm1;
+      particles_.thermal_pred[i] = particles_.thermal[i] - particles_.prepaid_thermal[i];
+      particles_.u[i] = kMfm ? particles_.thermal_pred[i]
+                             : particles_.thermal_pred[i] * std::pow(particles_.rho[i], gm1) / gm1;
     }
     particles_.time_bin[i] =
         static_cast<std::int8_t>(time::bin_of_step(particles_.ti_end_new[i] - ti_current_));

@@ -212,7 +212,8 @@ std::vector<KeySpec> build_schema() {
           .gt(0)
           .le(1)
           .restart_ok()
-          .doc("Courant factor of the gas time step (on the kernel support radius H)"),
+          .doc("Courant factor of the gas time step: SPH dt = C H / v_sig (GADGET-2), MFM dt = "
+               "C dx / (v_sig / 2) with dx = V^(1/D) (GIZMO)"),
       real("MaxSizeTimestep", S::Time)
           .def(0.01)
           .gt(0)
@@ -313,6 +314,20 @@ std::vector<KeySpec> build_schema() {
           .restart_ok()
           .doc("SPH artificial conduction coefficient alpha_u relative to the viscosity alpha "
                "(Price 2008 with GIZMO's pressure-jump signal speed; 0 = off)"),
+      flag("MfmEntropicSwitch", S::Hydro)
+          .def(1)
+          .restart_ok()
+          .doc("MFM only: GIZMO's face-level entropic switch, the adiabatic energy flux on "
+               "sub-sonic faces where the Riemann flux would cool the colder side (numerics.md "
+               "4.11)"),
+      real("MfmDualEnergyEta", S::Hydro)
+          .def(1e-3)
+          .ge(0)
+          .lt(1)
+          .restart_ok()
+          .doc("MFM only: dual-energy switch; where u < eta (u + v^2/2) after an exchange the "
+               "primitive-rate update of u is used instead of the conserved one (Bryan et al. "
+               "1995; 0 = off)"),
       real("GammaAdiabatic", S::Hydro)
           .def(5.0 / 3.0)
           .gt(1)

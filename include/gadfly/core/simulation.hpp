@@ -15,6 +15,7 @@
 #include "gadfly/core/box.hpp"
 #include "gadfly/core/run_settings.hpp"
 #include "gadfly/domain/decomposition.hpp"
+#include "gadfly/hydro/mfm/mfm_scheme.hpp"
 #include "gadfly/hydro/sph/sph_force.hpp"
 #include "gadfly/io/output_schedule.hpp"
 #include "gadfly/log/log_files.hpp"
@@ -55,6 +56,7 @@ class Simulation {
   void write_snapshot();
   void write_statistics();
   void log_step();
+  void report_mfm_counters(bool final_report);
 
   /// Phases of cpu.txt, in the order of the timer names given in the constructor.
   enum Phase : std::size_t {
@@ -75,6 +77,11 @@ class Simulation {
   RunSettings settings_;
   DensitySettings density_settings_;
   hydro::sph::SphSettings sph_settings_;
+  hydro::mfm::MfmSettings mfm_settings_;    ///< read in MFM builds only
+  hydro::mfm::MfmCounters mfm_counters_;    ///< MFM safeguards of the current step
+  hydro::mfm::MfmCounters mfm_totals_;      ///< MFM safeguards of the run
+  double exchange_energy_error_ = 0;        ///< MFM: relative energy change of this exchange
+  double max_exchange_energy_error_ = 0;    ///< MFM: largest of the run
   double courant_fac_ = 0.15;
   bool overwrite_;
 

@@ -12,6 +12,10 @@ namespace gadfly {
 using Real = config::Real;
 /// A 3-vector of doubles; 1D and 2D runs leave the unused components at zero.
 using Vec3 = std::array<double, 3>;
+/// A symmetric 3x3 matrix as (xx, yy, zz, xy, xz, yz).
+using Sym3 = std::array<double, 6>;
+/// A 3x3 matrix as three rows.
+using Mat3 = std::array<Vec3, 3>;
 /// A 3-vector of hydro precision.
 using RVec3 = std::array<Real, 3>;
 using ParticleId = std::uint64_t;

@@ -23,6 +23,9 @@ struct DensityOptions {
   double max_hsml = 0;                 ///< MaxHsml (0: limited only by half the periodic box)
   double min_hsml = 0;                 ///< lower clamp on H
   bool guess_hsml = false;             ///< ignore the stored H and start from a density guess
+  /// MFM: rho_i = m_i omega_i from the particle's own mass (numerics.md 4.2); SPH (false):
+  /// rho_i = sum_j m_j W_ij.
+  bool own_mass_density = false;
   int max_iterations = 150;            ///< numerics.md 2.2 item 7
 };
 

@@ -225,7 +225,7 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
       if (state[k].at_limit) ++stats.at_limit;
       p.num_ngb[i] = n_eff;
       p.omega[i] = f_tilde;
-      p.rho[i] = s.rho;
+      p.rho[i] = opts.own_mass_density ? p.mass[i] * s.omega : s.rho;
       p.div_v[i] = -f_tilde / s.omega * s.div;  // numerics.md 2.5
       for (int d = 0; d < 3; ++d) p.curl_v[i][d] = f_tilde / s.omega * s.curl[d];
       p.cost[i] = static_cast<float>(s.count);

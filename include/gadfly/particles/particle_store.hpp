@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "gadfly/build_config.hpp"
 #include "gadfly/core/types.hpp"
 
 namespace gadfly::particles {
@@ -41,19 +42,29 @@ class ParticleStore {
   std::vector<double> vsig_max;       ///< largest pair signal speed seen by the particle
   std::vector<std::int8_t> min_ngb_bin;  ///< smallest time bin among the neighbours
   std::vector<Vec3> vel_pred;         ///< velocity at the current time (predicted if inactive)
-  std::vector<double> entropy_pred;   ///< entropic function now (predicted if inactive)
+  std::vector<double> thermal_pred;   ///< thermal variable now (predicted if inactive)
   std::vector<double> pressure;       ///< pressure now
   std::vector<double> sound_speed;    ///< sound speed now
   std::vector<Vec3> acc_hydro;        ///< hydrodynamic acceleration of the last evaluation
-  std::vector<double> dentropy_dt;    ///< rate of change of the entropic function, last evaluation
+  std::vector<double> dthermal_dt;    ///< rate of change of the thermal variable, last evaluation
   std::vector<std::int8_t> wake_flag;  ///< set by a neighbour: cut the current step short
   std::vector<Vec3> prepaid_vel;      ///< velocity change already paid beyond the last sync
-  std::vector<double> prepaid_entropy;  ///< entropic-function change paid beyond the last sync
-  std::vector<double> entropy;        ///< SPH entropic function A = P / rho^gamma (evolved)
+  std::vector<double> prepaid_thermal;  ///< thermal-variable change paid beyond the last sync
+  /// The evolved thermal variable, including what was paid beyond the last sync: the entropic
+  /// function A = P / rho^gamma for SPH, the specific internal energy u for MFM.
+  std::vector<double> thermal;
   std::vector<double> balsara;        ///< Balsara (1995) switch f_B
   std::vector<double> alpha;          ///< viscosity alpha (Cullen & Dehnen 2010 switch)
   std::vector<double> div_v_prev;     ///< div v of the previous density loop (for d(div v)/dt)
   std::vector<double> shock_r;        ///< R_i = sum_j sign(div v_j) m_j W_ij / rho_i (CD10)
+
+  // --- gas, MFM only (empty in SPH builds: a run pays nothing for a scheme it does not use) ---
+  std::vector<Sym3> gradmat;          ///< least-squares matrix B_i = E_i^-1 (numerics.md 4.3)
+  std::vector<double> n_cond;         ///< condition number of E_i after regularisation
+  std::vector<double> fce;            ///< face-closure error FCE_i (numerics.md 4.3)
+  std::vector<Vec3> grad_rho;         ///< limited gradient of rho (numerics.md 4.5-4.6)
+  std::vector<Vec3> grad_p;           ///< limited gradient of P
+  std::vector<Mat3> grad_vel;         ///< limited gradients of v: grad_vel[i][k] = grad v_k
 
   /// Number of local particles of every type.
   std::size_t size() const { return pos.size(); }
@@ -74,8 +85,11 @@ class ParticleStore {
   template <class F>
   void for_each_gas_column(F&& f) {
     f(u); f(hsml); f(rho); f(omega); f(div_v); f(curl_v); f(num_ngb); f(drho_dh); f(vsig_max);
-    f(min_ngb_bin); f(vel_pred); f(entropy_pred); f(pressure); f(sound_speed); f(acc_hydro); f(dentropy_dt); f(wake_flag);
-    f(prepaid_vel); f(prepaid_entropy); f(entropy); f(balsara); f(alpha); f(div_v_prev); f(shock_r);
+    f(min_ngb_bin); f(vel_pred); f(thermal_pred); f(pressure); f(sound_speed); f(acc_hydro); f(dthermal_dt); f(wake_flag);
+    f(prepaid_vel); f(prepaid_thermal); f(thermal); f(balsara); f(alpha); f(div_v_prev); f(shock_r);
+    if constexpr (config::kHydro == config::HydroKind::MFM) {
+      f(gradmat); f(n_cond); f(fce); f(grad_rho); f(grad_p); f(grad_vel);
+    }
   }
 
   /// Reorder: new particle k is old particle order[k]. The order must keep gas first, i.e.

@@ -57,7 +57,7 @@ Side side_of(const particles::ParticleStore& p, std::size_t i, double gamma) {
   s.zeta = -p.omega[i] * s.radius / (kDim * omega_i) * p.drho_dh[i];
   s.balsara = p.balsara[i];
   s.alpha = p.alpha[i];
-  s.entropy = p.entropy_pred[i];
+  s.entropy = p.thermal_pred[i];
   s.id = p.id[i];
   s.sched = schedule_of(p, i);
   s.dnorm = Kernel::kNorm / std::pow(s.radius, kDim + 1);
@@ -157,9 +157,9 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
   // Accumulators of the active particles start from zero; inactive ones keep their estimates.
   for (std::size_t i : active) {
     p.acc_hydro[i] = {0, 0, 0};
-    p.dentropy_dt[i] = 0;
+    p.dthermal_dt[i] = 0;
     p.prepaid_vel[i] = {0, 0, 0};
-    p.prepaid_entropy[i] = 0;
+    p.prepaid_thermal[i] = 0;
     p.vsig_max[i] = 2 * p.sound_speed[i];
   }
   const double half_tick = 0.5 * tick;
@@ -195,11 +195,11 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
           res.dAdt += pr.dA_i;
           res.vsig = std::max(res.vsig, pr.vsig);
           ++res.pairs;
-          p.entropy[j] += pr.dA_j * wt;
-          p.prepaid_entropy[j] += pr.dA_j * wp;
+          p.thermal[j] += pr.dA_j * wt;
+          p.prepaid_thermal[j] += pr.dA_j * wp;
           if (j_active) {  // estimates for the prediction are kept for active particles only
             for (int d = 0; d < 3; ++d) p.acc_hydro[j][d] -= pr.acc_i[d] * mratio;
-            p.dentropy_dt[j] += pr.dA_j;
+            p.dthermal_dt[j] += pr.dA_j;
             p.vsig_max[j] = std::max(p.vsig_max[j], pr.vsig);
           } else if (s.wake_factor > 0 && p.ti_end[j] > next_sync &&
                      (pr.vsig > s.wake_factor * p.vsig_max[j] ||
@@ -217,9 +217,9 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
           p.prepaid_vel[i][d] += r.dv_prepaid[d];
           p.acc_hydro[i][d] += r.acc[d];
         }
-        p.entropy[i] += r.dA;
-        p.prepaid_entropy[i] += r.dA_prepaid;
-        p.dentropy_dt[i] += r.dAdt;
+        p.thermal[i] += r.dA;
+        p.prepaid_thermal[i] += r.dA_prepaid;
+        p.dthermal_dt[i] += r.dAdt;
         p.vsig_max[i] = std::max(p.vsig_max[i], r.vsig);
         stats.pairs += r.pairs;
       },
@@ -247,8 +247,8 @@ SphSettings read_sph_settings(const params::ParameterSet& p) {
 
 void init_entropy(particles::ParticleStore& p, const std::vector<std::size_t>& gas, double gamma) {
   for (std::size_t i : gas) {
-    p.entropy[i] = (gamma - 1) * p.u[i] / std::pow(p.rho[i], gamma - 1);
-    p.entropy_pred[i] = p.entropy[i];
+    p.thermal[i] = (gamma - 1) * p.u[i] / std::pow(p.rho[i], gamma - 1);
+    p.thermal_pred[i] = p.thermal[i];
   }
   update_pressure(p, gas, gamma);
 }
@@ -256,7 +256,7 @@ void init_entropy(particles::ParticleStore& p, const std::vector<std::size_t>& g
 void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>& gas,
                      double gamma) {
   for (std::size_t i : gas) {
-    p.pressure[i] = p.entropy_pred[i] * std::pow(p.rho[i], gamma);
+    p.pressure[i] = p.thermal_pred[i] * std::pow(p.rho[i], gamma);
     p.sound_speed[i] = std::sqrt(gamma * p.pressure[i] / p.rho[i]);
     // Balsara (1995) switch with the regulariser 1e-4 c/H (numerics.md 3.2).
     const double div = std::fabs(p.div_v[i]);

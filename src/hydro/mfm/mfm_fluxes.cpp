@@ -1,0 +1,304 @@
+// MFM flux loop (numerics.md 4.7-4.11, 5.4-5.5): every pair with an active member is evaluated
+// once per sync point; its exchange is applied to both particles, a remote partner on its own
+// rank through the import/export engine, weighted by the pair interval of pair_schedule.hpp
+// (mode C: the two KDK half-kicks of the pair, settled against the schedules as they stood, so
+// a wake-up is never counted twice). Momentum and total energy are therefore exchanged
+// antisymmetrically, to round-off, whatever the bins.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "gadfly/core/error.hpp"
+#include "gadfly/hydro/mfm/mfm_config.hpp"
+#include "gadfly/hydro/mfm/mfm_scheme.hpp"
+#include "gadfly/mpi/import_export.hpp"
+#include "gadfly/time/timeline.hpp"
+#include "gadfly/tree/octree.hpp"
+
+namespace gadfly::hydro::mfm {
+namespace {
+
+constexpr int D = kDim;
+using Kernel = BuildKernel;
+
+time::StepSchedule schedule_of(const particles::ParticleStore& p, std::size_t i) {
+  time::StepSchedule s;
+  s.begin = p.ti_begin[i];
+  s.end_sched = time::step_end(p.ti_begin[i], p.time_bin[i]);
+  s.wake = p.ti_wake[i];
+  s.end = p.ti_end[i];
+  s.end_new = p.ti_end_new[i];
+  return s;
+}
+
+MfmSide side_of(const particles::ParticleStore& p, std::size_t i) {
+  MfmSide s;
+  s.pos = p.pos[i];
+  s.vel = p.vel_pred[i];
+  s.radius = p.hsml[i];
+  s.mass = p.mass[i];
+  s.rho = p.rho[i];
+  s.P = p.pressure[i];
+  s.c = p.sound_speed[i];
+  s.V = p.mass[i] / p.rho[i];
+  s.f_grad = p.omega[i];
+  s.n_cond = p.n_cond[i];
+  s.fce = p.fce[i];
+  s.norm = Kernel::kNorm / std::pow(s.radius, D);
+  s.dnorm = s.norm / s.radius;
+  s.B = p.gradmat[i];
+  s.grad_rho = p.grad_rho[i];
+  s.grad_p = p.grad_p[i];
+  s.grad_vel = p.grad_vel[i];
+  s.id = p.id[i];
+  s.sched = schedule_of(p, i);
+  return s;
+}
+
+// Everything paid to one query particle by the pairs found on one rank.
+struct FluxResult {
+  Vec3 dp{0, 0, 0}, dp_prepaid{0, 0, 0}, dp_dt{0, 0, 0};
+  double dE = 0, dE_prepaid = 0, dE_dt = 0, vsig = 0;
+  long long pairs = 0;
+  int failed = 0;
+  void add(const FluxResult& o) {
+    for (int d = 0; d < 3; ++d) {
+      dp[d] += o.dp[d];
+      dp_prepaid[d] += o.dp_prepaid[d];
+      dp_dt[d] += o.dp_dt[d];
+    }
+    dE += o.dE;
+    dE_prepaid += o.dE_prepaid;
+    dE_dt += o.dE_dt;
+    vsig = std::max(vsig, o.vsig);
+    pairs += o.pairs;
+    failed += o.failed;
+  }
+};
+
+// A pair whose Riemann problem failed at every fall-back (numerics.md 4.9.5 step 4).
+struct FailedPair {
+  ParticleId id_i, id_j;
+  Vec3 pos_i;
+  double rho_i, P_i, rho_j, P_j;
+};
+
+double energy_of_gas(const particles::ParticleStore& p) {
+  double e = 0;
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    const Vec3& v = p.vel[i];
+    e += p.mass[i] * (p.thermal[i] + 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+  }
+  return e;
+}
+
+}  // namespace
+
+void MfmCounters::merge(const MfmCounters& o) {
+  pair.merge(o.pair);
+  regularised += o.regularised;
+  singular += o.singular;
+  dual_energy += o.dual_energy;
+  u_floor += o.u_floor;
+}
+
+double apply_exchange(Vec3& v, double& u, double m, const Vec3& dp, double dE, double eta,
+                      MfmCounters& counters) {
+  double dke = 0, vdp = 0, v2 = 0;
+  for (int d = 0; d < 3; ++d) {
+    const double dv = dp[d] / m;
+    dke += (v[d] + 0.5 * dv) * dp[d];
+    vdp += v[d] * dp[d];
+    v[d] += dv;
+    v2 += v[d] * v[d];
+  }
+  double du = (dE - dke) / m;  // conserved form: m u + m v^2 / 2 changes by exactly dE
+  if (eta > 0 && u + du < eta * (u + du + 0.5 * v2)) {
+    // Kinetic-dominated: u from the difference of two large energies is unreliable; use the
+    // separately evolved (primitive-rate) change (Bryan et al. 1995; numerics.md 4.11).
+    const double du_prim = (dE - vdp) / m;
+    if (du_prim != du) {
+      ++counters.dual_energy;
+      du = du_prim;
+    }
+  }
+  if (u + du < 0.5 * u) {  // GIZMO: never lose more than half of u in one update
+    ++counters.u_floor;
+    du = -0.5 * u;
+  }
+  u += du;
+  return du;
+}
+
+MfmSettings read_mfm_settings(const params::ParameterSet& p) {
+  MfmSettings s;
+  s.pair.gamma = p.get_double("GammaAdiabatic");
+  s.pair.entropic_switch = p.get_int("MfmEntropicSwitch") != 0;
+  s.dual_energy_eta = p.get_double("MfmDualEnergyEta");
+  s.wake_factor = p.get_double("WakeUpFactor");
+  s.max_bin_delta = static_cast<int>(p.get_int("TimeBinNeighbourMaxDelta"));
+  return s;
+}
+
+MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box,
+                        particles::ParticleStore& p, const std::vector<std::size_t>& active,
+                        const MfmSettings& s, IntTime now, IntTime next_sync, double tick,
+                        MfmCounters& counters) {
+  MfmStats stats;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t n_gas = p.n_gas();
+  tree::Octree<D> tree(p.pos.data(), n_gas, box);
+  tree.update_hmax(p.hsml.data());
+  std::vector<Vec3> gas_pos(p.pos.begin(), p.pos.begin() + n_gas);
+  const auto extents = mpi::DomainExtents::gather(comm, gas_pos, &p.hsml, box);
+  const auto t1 = std::chrono::steady_clock::now();
+  stats.tree_seconds = std::chrono::duration<double>(t1 - t0).count();
+  const double e_before = comm.ordered_sum(energy_of_gas(p));
+
+  for (std::size_t i : active) {
+    p.acc_hydro[i] = {0, 0, 0};
+    p.dthermal_dt[i] = 0;
+    p.prepaid_vel[i] = {0, 0, 0};
+    p.prepaid_thermal[i] = 0;
+  }
+  const double half_tick = 0.5 * tick;
+  std::vector<MfmSide> sides(n_gas);
+  for (std::size_t j = 0; j < n_gas; ++j) sides[j] = side_of(p, j);
+  MfmCounters local;
+  std::vector<FailedPair> failures;
+  const double eta = s.dual_energy_eta;
+
+  mpi::import_export<MfmSide, FluxResult>(
+      comm, extents, box, active, [&](std::size_t i) { return sides[i]; },
+      [&](const MfmSide& a) {
+        FluxResult res;
+        const bool a_active = a.sched.end == now;
+        const int a_bin = time::bin_of_step(a.sched.end_new - now);
+        tree.for_each_symmetric(a.pos, a.radius, [&](std::size_t j, const Vec3& dx, double r2) {
+          if (p.id[j] == a.id || r2 == 0) return;
+          const bool j_active = p.ti_end[j] == now;
+          // Each pair once: an active pair by its lower ID, a mixed pair by the active side.
+          if (j_active && a_active && p.id[j] < a.id) return;
+          const MfmSide& b = sides[j];
+          const double r = std::sqrt(r2);
+          const PairFlux f =
+              pair_flux<D, Kernel, BuildSolver, BuildFaceLimiter>(a, b, dx, r, s.pair, local.pair);
+          ++res.pairs;
+          res.vsig = std::max(res.vsig, f.vsig);
+          if (f.failed) {
+            ++res.failed;
+            failures.push_back({a.id, p.id[j], a.pos, a.rho, a.P, b.rho, b.P});
+            return;
+          }
+          const time::PairWeight w = time::pair_weight(a.sched, b.sched, now);
+          const double wt = w.weight2 * half_tick, wp = w.prepaid2 * half_tick;
+          Vec3 dp_j, pre_j;
+          for (int d = 0; d < 3; ++d) {
+            res.dp[d] += f.dp_dt[d] * wt;
+            res.dp_prepaid[d] += f.dp_dt[d] * wp;
+            res.dp_dt[d] += f.dp_dt[d];
+            dp_j[d] = -f.dp_dt[d] * wt;
+            pre_j[d] = -f.dp_dt[d] * wp;
+          }
+          res.dE += f.dE_dt * wt;
+          res.dE_prepaid += f.dE_dt * wp;
+          res.dE_dt += f.dE_dt;
+          // The partner (local here, whatever rank the query came from) gets the opposite.
+          const double mj = p.mass[j];
+          const Vec3 v_before = p.vel[j];
+          apply_exchange(p.vel[j], p.thermal[j], mj, dp_j, -f.dE_dt * wt, eta, local);
+          double pre_u = -f.dE_dt * wp;
+          for (int d = 0; d < 3; ++d) {
+            p.prepaid_vel[j][d] += pre_j[d] / mj;
+            pre_u -= 0.5 * (v_before[d] + p.vel[j][d]) * pre_j[d];
+          }
+          p.prepaid_thermal[j] += pre_u / mj;
+          if (j_active) {  // rates for the prediction are kept for active particles only
+            double vdp = 0;
+            for (int d = 0; d < 3; ++d) {
+              p.acc_hydro[j][d] -= f.dp_dt[d] / mj;
+              vdp -= b.vel[d] * f.dp_dt[d];
+            }
+            p.dthermal_dt[j] += (-f.dE_dt - vdp) / mj;
+            p.vsig_max[j] = std::max(p.vsig_max[j], f.vsig);
+          } else if (s.wake_factor > 0 && p.ti_end[j] > next_sync &&
+                     (f.vsig > s.wake_factor * p.vsig_max[j] ||
+                      p.time_bin[j] > a_bin + s.max_bin_delta)) {
+            p.wake_flag[j] = 1;  // numerics.md 5.5; cut short after the loop
+          }
+        });
+        return res;
+      },
+      [&](std::size_t i, const FluxResult& r) {
+        const double m = p.mass[i];
+        const Vec3 v_before = p.vel[i];
+        apply_exchange(p.vel[i], p.thermal[i], m, r.dp, r.dE, eta, local);
+        double pre_u = r.dE_prepaid, vdp = 0;
+        for (int d = 0; d < 3; ++d) {
+          p.prepaid_vel[i][d] += r.dp_prepaid[d] / m;
+          pre_u -= 0.5 * (v_before[d] + p.vel[i][d]) * r.dp_prepaid[d];
+          p.acc_hydro[i][d] += r.dp_dt[d] / m;
+          vdp += p.vel_pred[i][d] * r.dp_dt[d];
+        }
+        p.prepaid_thermal[i] += pre_u / m;
+        p.dthermal_dt[i] += (r.dE_dt - vdp) / m;
+        p.vsig_max[i] = std::max(p.vsig_max[i], r.vsig);
+        stats.pairs += r.pairs;
+      },
+      /*symmetric=*/true);
+
+  // Every rank learns about failed pairs and stops with the same dump (numerics.md 4.9.5).
+  const std::vector<FailedPair> all = comm.allgatherv(failures);
+  if (!all.empty()) {
+    std::string msg = "MFM flux loop: the Riemann problem of " + std::to_string(all.size()) +
+                      " pair(s) failed at every fall-back (HLLC, Einfeldt, PVRS, exact, first "
+                      "order, zero velocity):";
+    for (std::size_t k = 0; k < all.size() && k < 10; ++k) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "\n  IDs %llu-%llu at (%.6g, %.6g, %.6g): rho %.6g | %.6g, P %.6g | %.6g",
+                    static_cast<unsigned long long>(all[k].id_i),
+                    static_cast<unsigned long long>(all[k].id_j), all[k].pos_i[0],
+                    all[k].pos_i[1], all[k].pos_i[2], all[k].rho_i, all[k].rho_j, all[k].P_i,
+                    all[k].P_j);
+      msg += buf;
+    }
+    throw RunError(msg);
+  }
+  // Global counters (sums over ranks, in a fixed order of fields).
+  std::uint64_t c[] = {local.pair.pairs, local.pair.sph_faces, local.pair.first_order_faces,
+                       local.pair.adiabatic_faces, local.pair.primary_fallbacks,
+                       local.pair.zero_faces, local.dual_energy, local.u_floor,
+                       local.pair.chain.calls, local.pair.chain.vacuum_precheck,
+                       local.pair.chain.hllc_simple_bad, local.pair.chain.hllc_einfeldt_bad,
+                       local.pair.chain.pvrs_bad, local.pair.chain.exact_bad,
+                       local.pair.chain.pressure_floor, local.pair.chain.first_order_retry,
+                       local.pair.chain.zero_velocity_retry, local.pair.chain.failures};
+  constexpr int kN = sizeof c / sizeof c[0];
+  long long g[kN];
+  for (int k = 0; k < kN; ++k) g[k] = static_cast<long long>(c[k]);
+  comm.allreduce(g, kN, mpi::Op::Sum);
+  MfmCounters tot;
+  std::uint64_t* dst[] = {&tot.pair.pairs, &tot.pair.sph_faces, &tot.pair.first_order_faces,
+                          &tot.pair.adiabatic_faces, &tot.pair.primary_fallbacks,
+                          &tot.pair.zero_faces, &tot.dual_energy, &tot.u_floor,
+                          &tot.pair.chain.calls, &tot.pair.chain.vacuum_precheck,
+                          &tot.pair.chain.hllc_simple_bad, &tot.pair.chain.hllc_einfeldt_bad,
+                          &tot.pair.chain.pvrs_bad, &tot.pair.chain.exact_bad,
+                          &tot.pair.chain.pressure_floor, &tot.pair.chain.first_order_retry,
+                          &tot.pair.chain.zero_velocity_retry, &tot.pair.chain.failures};
+  for (int k = 0; k < kN; ++k) *dst[k] = static_cast<std::uint64_t>(g[k]);
+  counters.merge(tot);
+
+  const double e_after = comm.ordered_sum(energy_of_gas(p));
+  stats.exchange_energy_error =
+      e_before != 0 ? std::abs(e_after - e_before) / std::abs(e_before) : 0.0;
+  stats.pairs = comm.sum(stats.pairs);
+  stats.loop_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  return stats;
+}
+
+}  // namespace gadfly::hydro::mfm

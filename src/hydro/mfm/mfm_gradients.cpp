@@ -1,0 +1,227 @@
+// MFM gradient loop (numerics.md 4.3, 4.5, 4.6): one pass over the pairs r < max(H_i, H_j) of
+// every active particle accumulates the second-moment matrix E_i, the closure vector S_i, the
+// unnormalised gradient sums of rho, P and v, the neighbour extrema and the signal speed; the
+// matrix is then inverted and regularised and the gradients limited (stage 1).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "gadfly/hydro/mfm/gradient_matrix.hpp"
+#include "gadfly/hydro/mfm/mfm_config.hpp"
+#include "gadfly/hydro/mfm/mfm_scheme.hpp"
+#include "gadfly/mpi/import_export.hpp"
+#include "gadfly/tree/octree.hpp"
+
+namespace gadfly::hydro::mfm {
+namespace {
+
+constexpr int D = kDim;
+using Kernel = BuildKernel;
+constexpr int kFields = 2 + D;  // rho, P, v_0 .. v_(D-1)
+
+struct GradientQuery {
+  Vec3 pos, vel;
+  double radius;
+  double rho, P, c;
+  ParticleId id;
+};
+
+struct GradientSums {
+  Sym3 E{0, 0, 0, 0, 0, 0};
+  Vec3 S{0, 0, 0};
+  Vec3 g[kFields] = {};       // sum_j (phi_j - phi_i)(x_j - x_i) W(r, H_i)
+  double dmax[kFields] = {};  // max_j (phi_j - phi_i), from 0
+  double dmin[kFields] = {};
+  double rmax = 0, vsig = 0;
+  double min_bin = 127;
+  long long pairs = 0;
+  void add(const GradientSums& o) {
+    for (int k = 0; k < 6; ++k) E[k] += o.E[k];
+    for (int k = 0; k < 3; ++k) S[k] += o.S[k];
+    for (int f = 0; f < kFields; ++f) {
+      for (int k = 0; k < 3; ++k) g[f][k] += o.g[f][k];
+      dmax[f] = std::max(dmax[f], o.dmax[f]);
+      dmin[f] = std::min(dmin[f], o.dmin[f]);
+    }
+    rmax = std::max(rmax, o.rmax);
+    vsig = std::max(vsig, o.vsig);
+    min_bin = std::min(min_bin, o.min_bin);
+    pairs += o.pairs;
+  }
+};
+
+inline double field(const particles::ParticleStore& p, std::size_t j, int f) {
+  return f == 0 ? p.rho[j] : f == 1 ? p.pressure[j] : p.vel_pred[j][f - 2];
+}
+inline double field(const GradientQuery& q, int f) {
+  return f == 0 ? q.rho : f == 1 ? q.P : q.vel[f - 2];
+}
+
+// Second pass of the per-neighbour cell limiters (AREPO, TVD): min_j of their factor.
+struct LimiterQuery {
+  Vec3 pos;
+  double radius;
+  double phi[kFields];
+  Vec3 g[kFields];
+  limiters::CellBounds bounds[kFields];
+  ParticleId id;
+};
+struct LimiterResult {
+  double alpha[kFields];
+  void add(const LimiterResult& o) {
+    for (int f = 0; f < kFields; ++f) alpha[f] = std::min(alpha[f], o.alpha[f]);
+  }
+};
+
+}  // namespace
+
+void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>& gas,
+                     double gamma) {
+  for (std::size_t i : gas) {
+    p.pressure[i] = (gamma - 1) * p.rho[i] * p.thermal_pred[i];
+    p.sound_speed[i] = std::sqrt(gamma * p.pressure[i] / p.rho[i]);
+  }
+}
+
+MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
+                           particles::ParticleStore& p, const std::vector<std::size_t>& active,
+                           MfmCounters& counters) {
+  MfmStats stats;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t n_gas = p.n_gas();
+  tree::Octree<D> tree(p.pos.data(), n_gas, box);
+  tree.update_hmax(p.hsml.data());
+  std::vector<Vec3> gas_pos(p.pos.begin(), p.pos.begin() + n_gas);
+  const auto extents = mpi::DomainExtents::gather(comm, gas_pos, &p.hsml, box);
+  const auto t1 = std::chrono::steady_clock::now();
+  stats.tree_seconds = std::chrono::duration<double>(t1 - t0).count();
+
+  std::vector<GradientSums> sums(n_gas);
+  mpi::import_export<GradientQuery, GradientSums>(
+      comm, extents, box, active,
+      [&](std::size_t i) {
+        return GradientQuery{p.pos[i], p.vel_pred[i], p.hsml[i], p.rho[i], p.pressure[i],
+                             p.sound_speed[i], p.id[i]};
+      },
+      [&](const GradientQuery& q) {
+        GradientSums s;
+        const double H = q.radius;
+        const double norm = Kernel::kNorm / std::pow(H, D);
+        tree.for_each_symmetric(q.pos, H, [&](std::size_t j, const Vec3& dx, double r2) {
+          if (p.id[j] == q.id || r2 == 0) return;
+          const double r = std::sqrt(r2);
+          ++s.pairs;
+          const Vec3 xji{-dx[0], -dx[1], -dx[2]};
+          double dphi[kFields];
+          for (int f = 0; f < kFields; ++f) {
+            dphi[f] = field(p, j, f) - field(q, f);
+            s.dmax[f] = std::max(s.dmax[f], dphi[f]);
+            s.dmin[f] = std::min(s.dmin[f], dphi[f]);
+          }
+          s.rmax = std::max(s.rmax, r);
+          const Vec3& vj = p.vel_pred[j];
+          const double xv =
+              dx[0] * (q.vel[0] - vj[0]) + dx[1] * (q.vel[1] - vj[1]) + dx[2] * (q.vel[2] - vj[2]);
+          // MFM pair signal speed c_i + c_j - min(0, v_ij . x_ij / r) (numerics.md 4.10).
+          s.vsig = std::max(s.vsig, q.c + p.sound_speed[j] - std::min(0.0, xv / r));
+          s.min_bin = std::min<double>(s.min_bin, p.time_bin[j]);
+          if (r >= H) return;
+          double w, dw;
+          Kernel::eval(r / H, w, dw);
+          const double W = norm * w;
+          add_outer<D>(s.E, xji, W);
+          for (int k = 0; k < D; ++k) s.S[k] += W * dx[k];
+          for (int f = 0; f < kFields; ++f)
+            for (int k = 0; k < D; ++k) s.g[f][k] += dphi[f] * xji[k] * W;
+        });
+        return s;
+      },
+      [&](std::size_t i, const GradientSums& r) { sums[i].add(r); },
+      /*symmetric=*/true);
+
+  using Cell = BuildCellLimiter;
+  std::vector<LimiterQuery> lq;
+  if constexpr (Cell::kNeedsNeighbourPass) lq.resize(n_gas);
+  long long regularised = 0, singular = 0;
+  for (std::size_t i : active) {
+    const GradientSums& s = sums[i];
+    stats.pairs += s.pairs;
+    const double H = p.hsml[i];
+    const InverseResult inv = invert_gradient_matrix<D>(s.E, H);
+    regularised += inv.regularised;
+    singular += inv.singular;
+    p.gradmat[i] = inv.B;
+    p.n_cond[i] = std::min(inv.n_cond, 1e100);
+    const double V = p.mass[i] / p.rho[i];
+    p.fce[i] = inv.singular ? 2.0 : face_closure_error<D>(inv.B, s.S, s.E, V);
+    p.vsig_max[i] = std::max(s.vsig, p.sound_speed[i]);
+    p.min_ngb_bin[i] = static_cast<std::int8_t>(s.min_bin);
+    // Stage-1 limiter (numerics.md 4.6.1): alpha_lim rises for badly conditioned matrices.
+    limiters::CellLimiterParams cp;
+    cp.alpha_lim = limiters::gizmo_alpha_lim(p.n_cond[i]);
+    Vec3 g[kFields];
+    for (int f = 0; f < kFields; ++f) {
+      g[f] = sym_mul<D>(inv.B, s.g[f]);
+      limiters::CellBounds b{field(p, i, f), s.dmax[f], s.dmin[f], std::max(H, s.rmax)};
+      cp.positive = f < 2;  // rho and P stay positive
+      double gd[D];
+      for (int k = 0; k < D; ++k) gd[k] = g[f][k];
+      const double alpha = Cell::cell_factor(b, limiters::gradient_norm<D>(gd), cp);
+      for (int k = 0; k < D; ++k) g[f][k] *= alpha;
+      if constexpr (Cell::kNeedsNeighbourPass) {
+        lq[i].bounds[f] = b;
+        lq[i].phi[f] = b.phi;
+        lq[i].g[f] = g[f];
+      }
+    }
+    if constexpr (Cell::kNeedsNeighbourPass) {
+      lq[i].pos = p.pos[i];
+      lq[i].radius = H;
+      lq[i].id = p.id[i];
+    }
+    p.grad_rho[i] = g[0];
+    p.grad_p[i] = g[1];
+    for (int k = 0; k < 3; ++k) p.grad_vel[i][k] = k < D ? g[2 + k] : Vec3{0, 0, 0};
+  }
+
+  if constexpr (Cell::kNeedsNeighbourPass) {
+    // AREPO / TVD: the factor is a minimum over the neighbours of the extrapolation to each
+    // (midpoint) face, known only once g is (numerics.md 4.6.2-4.6.3).
+    std::vector<LimiterResult> alpha(n_gas);
+    for (std::size_t i : active)
+      for (int f = 0; f < kFields; ++f) alpha[i].alpha[f] = 1.0;
+    mpi::import_export<LimiterQuery, LimiterResult>(
+        comm, extents, box, active, [&](std::size_t i) { return lq[i]; },
+        [&](const LimiterQuery& q) {
+          LimiterResult res;
+          for (int f = 0; f < kFields; ++f) res.alpha[f] = 1.0;
+          tree.for_each_symmetric(q.pos, q.radius, [&](std::size_t j, const Vec3& dx, double r2) {
+            if (p.id[j] == q.id || r2 == 0) return;
+            for (int f = 0; f < kFields; ++f) {
+              double gx = 0;
+              for (int k = 0; k < D; ++k) gx -= q.g[f][k] * dx[k];  // g . (x_j - x_i)
+              const limiters::NeighbourStep st{0.5 * gx, 0.5 * gx, field(p, j, f) - q.phi[f]};
+              res.alpha[f] = std::min(res.alpha[f], Cell::neighbour_factor(q.bounds[f], st));
+            }
+          });
+          return res;
+        },
+        [&](std::size_t i, const LimiterResult& r) { alpha[i].add(r); }, /*symmetric=*/true);
+    for (std::size_t i : active) {
+      const double* a = alpha[i].alpha;
+      for (int k = 0; k < D; ++k) {
+        p.grad_rho[i][k] *= a[0];
+        p.grad_p[i][k] *= a[1];
+        for (int c = 0; c < D; ++c) p.grad_vel[i][c][k] *= a[2 + c];
+      }
+    }
+  }
+  counters.regularised += static_cast<std::uint64_t>(comm.sum(regularised));
+  counters.singular += static_cast<std::uint64_t>(comm.sum(singular));
+  stats.pairs = comm.sum(stats.pairs);
+  stats.loop_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  return stats;
+}
+
+}  // namespace gadfly::hydro::mfm
