@@ -8,8 +8,9 @@ cd "$ROOT"
 PY="$(bash scripts/setup.sh | tail -n 1)"
 JOBS="${GADFLY_JOBS:-$(nproc)}"
 # release: 3D SPH with the unit tests; sph-1d, sph-2d: the 1D and 2D executables of the
-# regression problems (no unit tests).
-for preset in ${GADFLY_TEST_PRESETS:-release sph-1d sph-2d}; do
+# regression problems; mfm, mfm-1d, mfm-2d: the MFM executables (no unit tests of their own:
+# the MFM headers are unit-tested in release).
+for preset in ${GADFLY_TEST_PRESETS:-release sph-1d sph-2d mfm mfm-1d mfm-2d}; do
   cmake --preset "$preset" -DPython3_EXECUTABLE="$PY" >/dev/null
   cmake --build --preset "$preset" -j "$JOBS"
 done

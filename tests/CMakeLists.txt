@@ -24,9 +24,13 @@ endforeach()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regression/CMakeLists.txt)
   add_subdirectory(regression)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regression_hydro/CMakeLists.txt)
-    add_subdirectory(regression_hydro)
-  endif()
+  # MFM regressions and the extremes suite run the executables of the mfm presets
+  # (build/mfm*/gadfly) from this (SPH, unit-test) build.
+  foreach(sub regression_hydro regression_mfm regression_extreme)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+      add_subdirectory(${sub})
+    endif()
+  endforeach()
 endif()
 
 # Python package tests (scripts/ and ics/) under ctest.

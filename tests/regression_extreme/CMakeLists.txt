@@ -1,0 +1,1 @@
+# The extremes suite (label extreme). Filled in by the extremes work.
