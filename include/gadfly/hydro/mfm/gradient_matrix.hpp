@@ -104,6 +104,11 @@ InverseResult invert_gradient_matrix(const Sym3& E, double H) {
     return out;
   }
   out.n_cond = condition_number<D>(e, inv);
+  // A determinant that is only round-off (numerically singular E, e.g. all neighbours on one
+  // line in 3D, where the cofactors vanish too) gives a finite but meaningless inverse of
+  // moderate norm that would pass as well conditioned: |E E^-1 - I| > 1e-6 means a condition
+  // number far above the threshold, so regularise.
+  if ((e * inv - M::Identity()).norm() > 1e-6) out.n_cond = 1e300;
   if (out.n_cond >= kNCondThreshold) {
     out.regularised = true;
     double eps = 1.05 * e.trace() / (D * kNCondThreshold);
