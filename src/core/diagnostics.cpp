@@ -99,9 +99,11 @@ void Simulation::report_mfm_counters(bool final_report) {
   if (!final_report) mfm_totals_.merge(mfm_counters_);
   const hydro::mfm::MfmCounters& c = final_report ? mfm_totals_ : mfm_counters_;
   const auto& ch = c.pair.chain;
-  const std::uint64_t serious = ch.fallbacks() - ch.pressure_floor - ch.vacuum_precheck +
-                                c.pair.primary_fallbacks + c.dual_energy + c.u_floor +
-                                c.singular;
+  // The HLLC stages of the chain, the P* floor and the vacuum pre-check are routine (GIZMO's
+  // default path); the later stages, retries and energy safeguards get a line in their step.
+  const std::uint64_t serious = ch.pvrs_bad + ch.exact_bad + ch.first_order_retry +
+                                ch.zero_velocity_retry + ch.failures + c.pair.primary_fallbacks +
+                                c.dual_energy + c.u_floor + c.singular;
   char buf[640];
   std::snprintf(buf, sizeof buf,
                 "MFM%s: pairs %llu, SPH-like faces %llu, first-order faces %llu, adiabatic faces "

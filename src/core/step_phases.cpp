@@ -145,7 +145,8 @@ void Simulation::compute_density() {
       gas_initialised_ = true;
     }
     hydro::mfm::update_pressure(particles_, active, mfm_settings_.pair.gamma);
-    const auto st = hydro::mfm::compute_gradients(comm_, box_, particles_, active, mfm_counters_);
+    const auto st = hydro::mfm::compute_gradients(comm_, box_, particles_, active, mfm_settings_,
+                                                     mfm_counters_);
     timers_.add(kTreeBuild, st.tree_seconds);
     for (std::size_t i = particles_.n_gas(); i < particles_.size(); ++i) particles_.cost[i] = 1;
     return;
@@ -256,7 +257,19 @@ void Simulation::finish_step() {
       // The synchronised state: everything paid so far minus what was paid beyond now.
       for (int d = 0; d < 3; ++d)
         particles_.vel_pred[i][d] = particles_.vel[i][d] - particles_.prepaid_vel[i][d];
-      particles_.thermal_pred[i] = particles_.thermal[i] - particles_.prepaid_thermal[i];
+      if constexpr (kMfm) {
+        // MFM books the prepaid part as total specific energy: u = e - e_prepaid - v_sync^2/2
+        // with e = u_mid + v_mid^2/2, so the synchronised state holds exactly what was paid.
+        double v2 = 0, w2 = 0;
+        for (int d = 0; d < 3; ++d) {
+          v2 += particles_.vel[i][d] * particles_.vel[i][d];
+          w2 += particles_.vel_pred[i][d] * particles_.vel_pred[i][d];
+        }
+        particles_.thermal_pred[i] =
+            particles_.thermal[i] + 0.5 * v2 - particles_.prepaid_thermal[i] - 0.5 * w2;
+      } else {
+        particles_.thermal_pred[i] = particles_.thermal[i] - particles_.prepaid_thermal[i];
+      }
       particles_.u[i] = kMfm ? particles_.thermal_pred[i]
                              : particles_.thermal_pred[i] * std::pow(particles_.rho[i], gm1) / gm1;
     }

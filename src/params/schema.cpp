@@ -320,6 +320,15 @@ std::vector<KeySpec> build_schema() {
           .doc("MFM only: GIZMO's face-level entropic switch, the adiabatic energy flux on "
                "sub-sonic faces where the Riemann flux would cool the colder side (numerics.md "
                "4.11)"),
+      integer("MfmSlopeLimiterTolerance", S::Hydro)
+          .def(1)
+          .ge(0)
+          .le(2)
+          .restart_ok()
+          .doc("MFM only: GIZMO's SLOPE_LIMITER_TOLERANCE for the cell limiter: 0 conservative "
+               "(2 alpha_lim, no overshoot), 1 default, 2 aggressive (alpha_lim / 2, overshoot "
+               "0.125); without self-gravity the default is GIZMO's pure-hydro form (d = H, "
+               "overshoot 0.1; numerics.md 4.6.1)"),
       real("MfmDualEnergyEta", S::Hydro)
           .def(1e-3)
           .ge(0)

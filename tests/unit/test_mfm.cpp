@@ -586,6 +586,10 @@ TYPED_TEST(MfmDim, PairFluxGalileanInvariant) {
   check_galilean<D, rs::SolverChain, lim::GizmoFaceLimiter>(rng, false);
   check_galilean<D, rs::HllRiemann, lim::GizmoFaceLimiter>(rng, false);
   check_galilean<D, rs::ExactRiemann, lim::GizmoFaceLimiter>(rng, false);
+  // Limited velocity gradients: invariant because the velocities are limited in the face frame
+  // (limiting lab-frame components changed dp by up to 9% in 5-20% of these pairs).
+  check_galilean<D, rs::SolverChain, lim::GizmoFaceLimiter>(rng, true);
+  check_galilean<D, rs::ExactRiemann, lim::GizmoFaceLimiter>(rng, true);
   // Full linear reconstruction of the velocities, unlimited.
   check_galilean<D, rs::SolverChain, lim::NoLimiter>(rng, true);
   check_galilean<D, rs::ExactRiemann, lim::NoLimiter>(rng, true);

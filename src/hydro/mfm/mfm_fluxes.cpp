@@ -46,7 +46,7 @@ MfmSide side_of(const particles::ParticleStore& p, std::size_t i) {
   s.f_grad = p.omega[i];
   s.n_cond = p.n_cond[i];
   s.fce = p.fce[i];
-  s.norm = Kernel::kNorm / std::pow(s.radius, D);
+  s.norm = Kernel::kNorm / kernels::detail::ipow<D>(s.radius);
   s.dnorm = s.norm / s.radius;
   s.B = p.gradmat[i];
   s.grad_rho = p.grad_rho[i];
@@ -76,6 +76,12 @@ struct FluxResult {
     pairs += o.pairs;
     failed += o.failed;
   }
+};
+
+// The net exchange of one particle at this sync point (applied after the loop).
+struct Exchange {
+  Vec3 dp{0, 0, 0}, dp_prepaid{0, 0, 0};
+  double dE = 0, dE_prepaid = 0;
 };
 
 // A pair whose Riemann problem failed at every fall-back (numerics.md 4.9.5 step 4).
@@ -139,6 +145,23 @@ MfmSettings read_mfm_settings(const params::ParameterSet& p) {
   s.dual_energy_eta = p.get_double("MfmDualEnergyEta");
   s.wake_factor = p.get_double("WakeUpFactor");
   s.max_bin_delta = static_cast<int>(p.get_int("TimeBinNeighbourMaxDelta"));
+  // numerics.md 4.6.1: GIZMO's pure-hydro limiter without self-gravity, the general one with.
+  const bool gravity = p.get_int("SelfGravityOn") != 0;
+  s.limiter_d_uses_rmax = gravity;
+  s.limiter_overshoot = gravity ? 0.0 : 0.1;
+  switch (p.get_int("MfmSlopeLimiterTolerance")) {
+    case 0:  // conservative
+      s.limiter_alpha_scale = 2.0;
+      s.limiter_overshoot = 0.0;
+      break;
+    case 2:  // aggressive
+      s.limiter_alpha_scale = 0.5;
+      s.limiter_overshoot = 0.125;
+      s.limiter_d_uses_rmax = false;
+      break;
+    default:
+      break;
+  }
   return s;
 }
 
@@ -164,14 +187,13 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box,
     p.prepaid_thermal[i] = 0;
   }
   const double half_tick = 0.5 * tick;
-  std::vector<MfmSide> sides(n_gas);
-  for (std::size_t j = 0; j < n_gas; ++j) sides[j] = side_of(p, j);
+  std::vector<Exchange> exchange(n_gas);  // net (dp, dE) of each local particle
   MfmCounters local;
   std::vector<FailedPair> failures;
   const double eta = s.dual_energy_eta;
 
   mpi::import_export<MfmSide, FluxResult>(
-      comm, extents, box, active, [&](std::size_t i) { return sides[i]; },
+      comm, extents, box, active, [&](std::size_t i) { return side_of(p, i); },
       [&](const MfmSide& a) {
         FluxResult res;
         const bool a_active = a.sched.end == now;
@@ -181,7 +203,7 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box,
           const bool j_active = p.ti_end[j] == now;
           // Each pair once: an active pair by its lower ID, a mixed pair by the active side.
           if (j_active && a_active && p.id[j] < a.id) return;
-          const MfmSide& b = sides[j];
+          const MfmSide b = side_of(p, j);  // gathered from the columns, no per-step table
           const double r = std::sqrt(r2);
           const PairFlux f =
               pair_flux<D, Kernel, BuildSolver, BuildFaceLimiter>(a, b, dx, r, s.pair, local.pair);
@@ -205,16 +227,17 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box,
           res.dE += f.dE_dt * wt;
           res.dE_prepaid += f.dE_dt * wp;
           res.dE_dt += f.dE_dt;
-          // The partner (local here, whatever rank the query came from) gets the opposite.
-          const double mj = p.mass[j];
-          const Vec3 v_before = p.vel[j];
-          apply_exchange(p.vel[j], p.thermal[j], mj, dp_j, -f.dE_dt * wt, eta, local);
-          double pre_u = -f.dE_dt * wp;
+          // The partner (local here, whatever rank the query came from) gets the opposite,
+          // collected and applied once after the loop (order-independent; the dual-energy
+          // switch and the u floor then see the net exchange of the sync point).
+          Exchange& e = exchange[j];
           for (int d = 0; d < 3; ++d) {
-            p.prepaid_vel[j][d] += pre_j[d] / mj;
-            pre_u -= 0.5 * (v_before[d] + p.vel[j][d]) * pre_j[d];
+            e.dp[d] += dp_j[d];
+            e.dp_prepaid[d] += pre_j[d];
           }
-          p.prepaid_thermal[j] += pre_u / mj;
+          e.dE -= f.dE_dt * wt;
+          e.dE_prepaid -= f.dE_dt * wp;
+          const double mj = p.mass[j];
           if (j_active) {  // rates for the prediction are kept for active particles only
             double vdp = 0;
             for (int d = 0; d < 3; ++d) {
@@ -233,21 +256,33 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box,
       },
       [&](std::size_t i, const FluxResult& r) {
         const double m = p.mass[i];
-        const Vec3 v_before = p.vel[i];
-        apply_exchange(p.vel[i], p.thermal[i], m, r.dp, r.dE, eta, local);
-        double pre_u = r.dE_prepaid, vdp = 0;
+        Exchange& e = exchange[i];
+        double vdp = 0;
         for (int d = 0; d < 3; ++d) {
-          p.prepaid_vel[i][d] += r.dp_prepaid[d] / m;
-          pre_u -= 0.5 * (v_before[d] + p.vel[i][d]) * r.dp_prepaid[d];
+          e.dp[d] += r.dp[d];
+          e.dp_prepaid[d] += r.dp_prepaid[d];
           p.acc_hydro[i][d] += r.dp_dt[d] / m;
           vdp += p.vel_pred[i][d] * r.dp_dt[d];
         }
-        p.prepaid_thermal[i] += pre_u / m;
+        e.dE += r.dE;
+        e.dE_prepaid += r.dE_prepaid;
         p.dthermal_dt[i] += (r.dE_dt - vdp) / m;
         p.vsig_max[i] = std::max(p.vsig_max[i], r.vsig);
         stats.pairs += r.pairs;
       },
       /*symmetric=*/true);
+
+  // Apply the net exchange of this sync point to every particle that took part. The prepaid
+  // part is booked as momentum and total specific energy, so that the synchronised state
+  // (finish_step) holds exactly the energy paid up to now.
+  for (std::size_t k = 0; k < n_gas; ++k) {
+    const Exchange& e = exchange[k];
+    if (e.dE == 0 && e.dp[0] == 0 && e.dp[1] == 0 && e.dp[2] == 0 && e.dE_prepaid == 0) continue;
+    const double m = p.mass[k];
+    apply_exchange(p.vel[k], p.thermal[k], m, e.dp, e.dE, eta, local);
+    for (int d = 0; d < 3; ++d) p.prepaid_vel[k][d] += e.dp_prepaid[d] / m;
+    p.prepaid_thermal[k] += e.dE_prepaid / m;
+  }
 
   // Every rank learns about failed pairs and stops with the same dump (numerics.md 4.9.5).
   const std::vector<FailedPair> all = comm.allgatherv(failures);

@@ -85,7 +85,7 @@ void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>
 
 MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
                            particles::ParticleStore& p, const std::vector<std::size_t>& active,
-                           MfmCounters& counters) {
+                           const MfmSettings& set, MfmCounters& counters) {
   MfmStats stats;
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n_gas = p.n_gas();
@@ -96,7 +96,9 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
   const auto t1 = std::chrono::steady_clock::now();
   stats.tree_seconds = std::chrono::duration<double>(t1 - t0).count();
 
-  std::vector<GradientSums> sums(n_gas);
+  std::vector<std::size_t> slot(n_gas, 0);  // particle -> position in `active`
+  for (std::size_t k = 0; k < active.size(); ++k) slot[active[k]] = k;
+  std::vector<GradientSums> sums(active.size());
   mpi::import_export<GradientQuery, GradientSums>(
       comm, extents, box, active,
       [&](std::size_t i) {
@@ -136,15 +138,15 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
         });
         return s;
       },
-      [&](std::size_t i, const GradientSums& r) { sums[i].add(r); },
+      [&](std::size_t i, const GradientSums& r) { sums[slot[i]].add(r); },
       /*symmetric=*/true);
 
   using Cell = BuildCellLimiter;
   std::vector<LimiterQuery> lq;
-  if constexpr (Cell::kNeedsNeighbourPass) lq.resize(n_gas);
+  if constexpr (Cell::kNeedsNeighbourPass) lq.resize(active.size());
   long long regularised = 0, singular = 0;
   for (std::size_t i : active) {
-    const GradientSums& s = sums[i];
+    const GradientSums& s = sums[slot[i]];
     stats.pairs += s.pairs;
     const double H = p.hsml[i];
     const InverseResult inv = invert_gradient_matrix<D>(s.E, H);
@@ -158,26 +160,28 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
     p.min_ngb_bin[i] = static_cast<std::int8_t>(s.min_bin);
     // Stage-1 limiter (numerics.md 4.6.1): alpha_lim rises for badly conditioned matrices.
     limiters::CellLimiterParams cp;
-    cp.alpha_lim = limiters::gizmo_alpha_lim(p.n_cond[i]);
+    cp.alpha_lim = set.limiter_alpha_scale * limiters::gizmo_alpha_lim(p.n_cond[i]);
+    cp.overshoot = set.limiter_overshoot;
+    const double d_lim = set.limiter_d_uses_rmax ? std::max(H, s.rmax) : H;
     Vec3 g[kFields];
     for (int f = 0; f < kFields; ++f) {
       g[f] = sym_mul<D>(inv.B, s.g[f]);
-      limiters::CellBounds b{field(p, i, f), s.dmax[f], s.dmin[f], std::max(H, s.rmax)};
+      limiters::CellBounds b{field(p, i, f), s.dmax[f], s.dmin[f], d_lim};
       cp.positive = f < 2;  // rho and P stay positive
       double gd[D];
       for (int k = 0; k < D; ++k) gd[k] = g[f][k];
       const double alpha = Cell::cell_factor(b, limiters::gradient_norm<D>(gd), cp);
       for (int k = 0; k < D; ++k) g[f][k] *= alpha;
       if constexpr (Cell::kNeedsNeighbourPass) {
-        lq[i].bounds[f] = b;
-        lq[i].phi[f] = b.phi;
-        lq[i].g[f] = g[f];
+        lq[slot[i]].bounds[f] = b;
+        lq[slot[i]].phi[f] = b.phi;
+        lq[slot[i]].g[f] = g[f];
       }
     }
     if constexpr (Cell::kNeedsNeighbourPass) {
-      lq[i].pos = p.pos[i];
-      lq[i].radius = H;
-      lq[i].id = p.id[i];
+      lq[slot[i]].pos = p.pos[i];
+      lq[slot[i]].radius = H;
+      lq[slot[i]].id = p.id[i];
     }
     p.grad_rho[i] = g[0];
     p.grad_p[i] = g[1];
@@ -187,11 +191,11 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
   if constexpr (Cell::kNeedsNeighbourPass) {
     // AREPO / TVD: the factor is a minimum over the neighbours of the extrapolation to each
     // (midpoint) face, known only once g is (numerics.md 4.6.2-4.6.3).
-    std::vector<LimiterResult> alpha(n_gas);
-    for (std::size_t i : active)
-      for (int f = 0; f < kFields; ++f) alpha[i].alpha[f] = 1.0;
+    std::vector<LimiterResult> alpha(active.size());
+    for (auto& a : alpha)
+      for (int f = 0; f < kFields; ++f) a.alpha[f] = 1.0;
     mpi::import_export<LimiterQuery, LimiterResult>(
-        comm, extents, box, active, [&](std::size_t i) { return lq[i]; },
+        comm, extents, box, active, [&](std::size_t i) { return lq[slot[i]]; },
         [&](const LimiterQuery& q) {
           LimiterResult res;
           for (int f = 0; f < kFields; ++f) res.alpha[f] = 1.0;
@@ -206,9 +210,10 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
           });
           return res;
         },
-        [&](std::size_t i, const LimiterResult& r) { alpha[i].add(r); }, /*symmetric=*/true);
+        [&](std::size_t i, const LimiterResult& r) { alpha[slot[i]].add(r); },
+        /*symmetric=*/true);
     for (std::size_t i : active) {
-      const double* a = alpha[i].alpha;
+      const double* a = alpha[slot[i]].alpha;
       for (int k = 0; k < D; ++k) {
         p.grad_rho[i][k] *= a[0];
         p.grad_p[i][k] *= a[1];

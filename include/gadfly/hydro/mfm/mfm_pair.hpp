@@ -148,16 +148,17 @@ PairFlux pair_flux(const MfmSide& a, const MfmSide& b, const Vec3& dx, double r,
   double rho_L, rho_R, P_L, P_R;
   reconstruct(a.rho, a.grad_rho, b.rho, b.grad_rho, rho_L, rho_R);
   reconstruct(a.P, a.grad_p, b.P, b.grad_p, P_L, P_R);
-  Vec3 vL{0, 0, 0}, vR{0, 0, 0};
-  for (int k = 0; k < D; ++k) reconstruct(a.vel[k], a.grad_vel[k], b.vel[k], b.grad_vel[k], vL[k], vR[k]);
-
-  // Boost to the face frame v_f = (v_i + v_j) / 2 (midpoint face, H15 eq. 21), normal parts.
+  // Velocities are reconstructed and limited in the face frame v_f = (v_i + v_j) / 2 (midpoint
+  // face, H15 eq. 21): the sign-preserving bounds of the face limiter then see only the
+  // relative velocity, so a bulk motion changes nothing (Galilean invariance).
   double vf_n = 0, uL = 0, uR = 0;
   for (int k = 0; k < D; ++k) {
     const double vf = 0.5 * (a.vel[k] + b.vel[k]);
+    double wL, wR;
+    reconstruct(a.vel[k] - vf, a.grad_vel[k], b.vel[k] - vf, b.grad_vel[k], wL, wR);
     vf_n += vf * n[k];
-    uL += (vL[k] - vf) * n[k];
-    uR += (vR[k] - vf) * n[k];
+    uL += wL * n[k];
+    uR += wR * n[k];
   }
   const riemann::GasLaw gas(s.gamma);
   const riemann::PrimitiveState L{rho_L, uL, P_L}, R{rho_R, uR, P_R};
