@@ -17,6 +17,7 @@ from typing import List, Optional
 
 import numpy as np
 
+from . import extreme
 from .ictypes import ICs, TYPE_NAMES
 from .kh import kh_ics
 from .lattice import lattice_ics, perturbed_lattice_ics
@@ -134,6 +135,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gamma", type=number, default=5.0 / 3.0, help="adiabatic index (5/3)")
     p.add_argument("--box", type=number, default=1.0, help="box side (default 1)")
     _common(p, "sedov")
+    extreme.add_subcommands(sub, _common, number)  # toro123, noh, coldflow, deepbins
 
     p = sub.add_parser("kh", help="2D Kelvin-Helmholtz, McNally et al. 2012 (numerics.md 8.3)")
     p.add_argument("--n", type=int, default=128,
@@ -173,6 +175,8 @@ def make(args: argparse.Namespace) -> ICs:
         return sedov_ics(dim=args.dim, n=args.n, n_inj=args.ninj, energy=args.energy,
                          rho0=args.rho0, p0=args.p0, gamma=args.gamma, box=args.box,
                          kind=args.lattice)
+    if c in extreme.COMMANDS:
+        return extreme.make(args)
     if c == "kh":
         return kh_ics(n=args.n, method=args.method, gamma=args.gamma, pressure=args.pressure,
                       rho1=args.rho1, rho2=args.rho2, vy_amp=args.vy_amp)
