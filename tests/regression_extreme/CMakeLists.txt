@@ -91,6 +91,11 @@ extreme_test(NAME sedov2d_contrast1e8 SCRIPT sedov_contrast.py
              ARGS --dim 2 --n 64 --contrast 1e8 --t-end 0.06 --max-radius-error-h 1.0
                   --max-radius-error 0.06 --min-peak-density 2.5 --rank-rtol 1e-4
                   --expect-zero exact_bad dual_energy u_floor)
+#    The synchronised state at full syncs between outputs (vel - prepaid_vel, thermal -
+#    prepaid_thermal, which becomes u of the next step) should carry the conserved energy:
+#    measured 1.6e-4 off (energy.txt rows), docs/extremes.md "Known defects" 3.
+extreme_known_failure(NAME sedov2d_contrast1e8.synchronised_energy OF sedov2d_contrast1e8
+                      LABEL extreme ASSERTS "runs.1.energy_txt_full_sync<=1e-10")
 
 # 4. Cold bulk flow, 2D 32^2, E_kin/E_th = 1e6 (Mach 1342). Control (MfmDualEnergyEta 0,
 #    257 steps): max |u/u0 - 1| measured 1.6e-11, |v - v0|/c0 1.9e-10 -> limits 1e-6.
@@ -125,13 +130,18 @@ extreme_known_failure(NAME deepbins1d.mirror_symmetry OF deepbins1d LABEL extrem
 
 # ---------------------------------------------------------------------------------------
 # Slow: heavier variants (minutes each).
-# 7. Noh 2D at 128^2 and 3D at 32^3 (spherical: post-shock rho 64).
+# 7. Noh 2D at 128^2 (2 ranks; measured: post-shock rho 15.52 (-3.0 %), shock 0.71 post-shock
+#    spacings outside t/3, 1009 steps, 112 s; u floor 22 and dual energy 8.8e6 events:
+#    energy 1.0e-6 -> bound 1e-5) and 3D at 32^3 (spherical, post-shock rho 64; measured
+#    51.3, -19.8 % at this coarse resolution -- numerics.md's 10 % is for 64^3 and more --
+#    -> limit 25 %; shock 0.014 = 0.9 post-shock spacings outside; 234 steps, 76 s).
 extreme_test(NAME noh2d.n128 SCRIPT noh.py LABELS "extreme;slow" TIMEOUT 3600
              ARGS --dim 2 --n 128 --t-end 0.6 --max-energy 1e-5 --ranks 2)
 extreme_test(NAME noh3d.n32 SCRIPT noh.py LABELS "extreme;slow" TIMEOUT 3600
-             ARGS --dim 3 --n 32 --t-end 0.6 --max-energy 1e-5 --max-post-density-error 0.2
-                  --max-shock-error 3 --max-sector-scatter 0.05 --ranks 2)
-# 8. Sedov, contrast 1e8, 3D 32^3.
+             ARGS --dim 3 --n 32 --t-end 0.6 --max-energy 1e-5 --max-post-density-error 0.25
+                  --max-shock-error 2 --max-sector-scatter 2e-3 --ranks 2)
+# 8. Sedov, contrast 1e8, 3D 32^3, t = 0.05 (2 ranks; measured: R_peak 0.34 H (5.0 %) inside
+#    R_s, peak density 2.10 (numerics.md's 2.5 is for 64^3) -> limit 1.9; energy < 1e-15; 19 s).
 extreme_test(NAME sedov3d_contrast1e8 SCRIPT sedov_contrast.py LABELS "extreme;slow" TIMEOUT 3600
              ARGS --dim 3 --n 32 --contrast 1e8 --t-end 0.05 --max-radius-error-h 1.0
-                  --max-radius-error 0.06 --min-peak-density 2.0 --ranks 2)
+                  --max-radius-error 0.07 --min-peak-density 1.9 --ranks 2)

@@ -246,6 +246,18 @@ def check_snapshots(chk: Checker, tag: str, out: str, base: str = "snap") -> Dic
 # Conservation
 
 
+def full_sync_times(out: str, n_total: int) -> List[float]:
+    """Times of the sync points at which every particle was active (info.txt)."""
+    times = []
+    pat = re.compile(r"Time: (\S+),.*Nsync-all: (\d+)")
+    with open(os.path.join(out, "info.txt")) as f:
+        for line in f:
+            m = pat.search(line)
+            if m and int(m.group(2)) == n_total:
+                times.append(float(m.group(1)))
+    return times
+
+
 def total_energy(path: str) -> float:
     """sum m (u + v^2/2) of the gas of an IC file or snapshot."""
     from gadfly_py.snapshot import read_snapshot
@@ -280,12 +292,22 @@ def conservation(out: str, ic: str, v_typ: float, snaps: Sequence[str]) -> Dict[
     E_ic = total_energy(icf)
     dE = [abs(total_energy(s) - E_ic) / abs(E_ic) for s in snaps]
     dp = np.sqrt(np.sum((e[:, 4:7] - e[0, 4:7]) ** 2, axis=1)) / (M0 * v_typ)
+    # energy.txt at full synchronisations that are not output times: every particle has
+    # just closed its step, so vel_pred / thermal_pred are the synchronised state (velocity
+    # and u minus what was prepaid beyond now), whose energy should be the conserved one.
+    syncs = np.array(full_sync_times(out, len(ids0)))
+    out_times = [read_snapshot(s).time for s in snaps] + [0.0]
+    rows = [i for i, t in enumerate(e[:, 0])
+            if syncs.size and np.min(np.abs(syncs - t)) <= 5e-10 * max(abs(t), 1e-300)
+            and min(abs(t - o) for o in out_times) > 5e-10 * max(abs(t), 1e-300)]
+    dsync = float(np.max(np.abs(e[rows, 1] - E0)) / abs(E0)) if rows else 0.0
     return {"masses_identical": bool(same),
             "mass_rel": float(np.max(np.abs(e[:, 7] - M0)) / M0),
             "momentum_rel": float(np.max(dp)),
             "energy_rel": float(max(dE)), "energy_rel_end": float(dE[-1]),
             "energy_txt_end": float(abs(e[-1, 1] - E0) / abs(E0)),
             "energy_txt_all_rows": float(np.max(np.abs(e[:, 1] - E0)) / abs(E0)),
+            "energy_txt_full_sync": dsync, "energy_txt_full_sync_rows": len(rows),
             "energy_snapshots": len(snaps), "E0": float(E_ic), "t_end": float(e[-1, 0])}
 
 
@@ -300,8 +322,10 @@ def check_conservation(chk: Checker, tag: str, c: Dict[str, object],
     xerr = float(totals.get("exchange_energy_error", math.nan))
     chk.figure(f"{tag}: energy |dE|/E: {c['energy_rel']:.3e} over {c['energy_snapshots']} "
                f"snapshots, {c['energy_rel_end']:.3e} at t_end (energy.txt: "
-               f"{c['energy_txt_end']:.3e} at t_end, {c['energy_txt_all_rows']:.3e} over every "
-               f"row, predicted states, not asserted); flux exchange {xerr:.3e}; "
+               f"{c['energy_txt_end']:.3e} at t_end, {c['energy_txt_full_sync']:.3e} at "
+               f"{c['energy_txt_full_sync_rows']} full syncs between outputs, "
+               f"{c['energy_txt_all_rows']:.3e} over every row; not asserted, see "
+               f"docs/extremes.md); flux exchange {xerr:.3e}; "
                f"energy-changing safeguard events {events}")
     if events == 0:
         lim, why = ROUNDOFF_ENERGY, "round-off (no dual-energy / u-floor event)"
