@@ -145,7 +145,8 @@ def main() -> None:
         chk.figure(f"{tg}: post-shock rho {m['rho_post']:.4g} (exact {m['rho_post_exact']:g}, "
                    f"{m['n_post']} particles), centre rho {m['rho_centre']:.4g}, v_r "
                    f"{m['vr_post']:.2e}, P {m['P_post']:.4g}; shock at {m['r_shock']:.4f} "
-                   f"(exact {m['r_s_exact']:.4f}); pre-shock rho error {m['pre_density_error']:+.3e};"
+                   f"(exact {m['r_s_exact']:.4f}); pre-shock rho error "
+                   f"{m['pre_density_error']:+.3e};"
                    f" sector scatter {m['sector_scatter']:.2e}")
         chk.check(m["post_density_error"] <= args.max_post_density_error,
                   f"{tg}: |rho_post / {m['rho_post_exact']:g} - 1| = {m['post_density_error']:.4f}"

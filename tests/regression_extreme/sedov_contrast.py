@@ -70,7 +70,8 @@ def main() -> None:
         tg = f"np{np_}"
         chk.figure(f"{tg}: " + " ".join(f"{k}={m[k]:.4g}" for k in KEYS if k in m))
         chk.check(m["radius_error"] <= args.max_radius_error,
-                  f"{tg}: |R_peak / R_s - 1| = {m['radius_error']:.4f} <= {args.max_radius_error:g}")
+                  f"{tg}: |R_peak / R_s - 1| = {m['radius_error']:.4f} <= "
+                  f"{args.max_radius_error:g}")
         chk.check(m.get("radius_error_h", 1e9) <= args.max_radius_error_h,
                   f"{tg}: |R_peak - R_s| / H = {m.get('radius_error_h', float('nan')):.3f} <= "
                   f"{args.max_radius_error_h:g}")

@@ -71,8 +71,9 @@ def main() -> None:
     for np_, r in by_rank.items():
         chk.figure(f"np{np_}: shock at {r['shock_x']:.5f} (offset {r['shock_offset']:+.2e}), "
                    f"contact offset {r['contact_offset']:+.2e}, P* {r['p_star']:.5g} (exact "
-                   f"{r['p_star_exact']:.5g}), u* {r['u_star']:.5g} (exact {r['u_star_exact']:.5g}),"
-                   f" L1 rho {r['l1_density']:.3g} v {r['l1_velocity']:.3g} P {r['l1_pressure']:.3g}")
+                   f"{r['p_star_exact']:.5g}), u* {r['u_star']:.5g} (exact "
+                   f"{r['u_star_exact']:.5g}), L1 rho {r['l1_density']:.3g} v "
+                   f"{r['l1_velocity']:.3g} P {r['l1_pressure']:.3g}")
         chk.check(abs(r["shock_offset"]) <= lim, f"np{np_}: |shock offset| "
                   f"{abs(r['shock_offset']):.2e} <= {lim:.3g} (2 post-shock spacings)")
         chk.check(max(r["p_star_error"], r["u_star_error"]) <= args.max_plateau_error,

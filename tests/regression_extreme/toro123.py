@@ -146,7 +146,8 @@ def main() -> None:
         by_rank[np_] = run
         tg = f"np{np_}"
         f = args.min_density_factor
-        chk.figure(f"{tg}: centre: min rho {m['min_rho_centre']:.4g} (exact {m['rho_star_exact']:.4g}),"
+        chk.figure(f"{tg}: centre: min rho {m['min_rho_centre']:.4g} (exact "
+                   f"{m['rho_star_exact']:.4g}),"
                    f" min P {m['min_P_centre']:.3g} (exact {m['p_star_exact']:.3g}), median u "
                    f"{m['u_centre']:.3g} (exact {m['u_centre_exact']:.3g}), {m['n_centre']} "
                    f"particles in |x - 1| < 0.1; vacuum pre-check fired "
