@@ -51,7 +51,7 @@ endfunction()
 # known_failure(NAME n OF run-test LABEL l ASSERTS ...): a target checked on the summary JSON
 # of run test OF (no run of its own).
 function(extreme_known_failure)
-  cmake_parse_arguments(K "" "NAME;OF;LABEL" "ASSERTS" ${ARGN})
+  cmake_parse_arguments(K "FIXED" "NAME;OF;LABEL" "ASSERTS" ${ARGN})
   set(args)
   foreach(a ${K_ASSERTS})
     list(APPEND args --assert ${a})
@@ -60,7 +60,13 @@ function(extreme_known_failure)
   add_test(NAME extreme.${K_NAME}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/regression_hydro/summary_check.py
                    ${B}/${K_OF}.json ${args})
-  set_tests_properties(extreme.${K_NAME} PROPERTIES LABELS "${K_LABEL};known-failure"
+  # FIXED: the target is met now (it was a known failure when the test was written).
+  if(K_FIXED)
+    set(labels "${K_LABEL}")
+  else()
+    set(labels "${K_LABEL};known-failure")
+  endif()
+  set_tests_properties(extreme.${K_NAME} PROPERTIES LABELS "${labels}"
                        FIXTURES_REQUIRED extreme_${fixture})
 endfunction()
 
@@ -77,9 +83,12 @@ extreme_test(NAME sod1d_mach1000 SCRIPT sod_mach.py
 #    (exact 0.0219), L1 rho 4.5e-3, v 2.4e-3, P 5.4e-3 -> limits + ~35 %; collision shocks
 #    offset 2.2e-4 -> limit 1.2e-3 (2 post-shock spacings); no safeguard changes E (round-off).
 #    Mirror asymmetry of u 2.8e-3 -> guard 1e-2 (target: known failure below).
+#    Re-measured after the net-exchange fix and the face-frame velocity limiter (GIZMO's
+#    pure-hydro cell limiter): L1 P 7.7e-3 -> limit 1.0e-2, mirror asymmetry of u 5.2e-5 ->
+#    guard 2e-4 (the rest is the bin choice of mirror particles near a power-of-two threshold).
 extreme_test(NAME toro123 SCRIPT toro123.py
              ARGS --npart 800 --max-l1-density 0.006 --max-l1-velocity 0.0032
-                  --max-l1-pressure 0.0073 --max-shock-offset 0.0012 --max-asymmetry-u 1e-2
+                  --max-l1-pressure 0.010 --max-shock-offset 0.0012 --max-asymmetry-u 2e-4
                   --expect-zero exact_bad dual_energy u_floor)
 extreme_known_failure(NAME toro123.mirror_symmetry OF toro123 LABEL extreme
                       ASSERTS "runs.1.asymmetry_u<=1e-8" "runs.1.asymmetry_rho<=1e-8")
@@ -94,7 +103,8 @@ extreme_test(NAME sedov2d_contrast1e8 SCRIPT sedov_contrast.py
 #    The synchronised state at full syncs between outputs (vel - prepaid_vel, thermal -
 #    prepaid_thermal, which becomes u of the next step) should carry the conserved energy:
 #    measured 1.6e-4 off (energy.txt rows), docs/extremes.md "Known defects" 3.
-extreme_known_failure(NAME sedov2d_contrast1e8.synchronised_energy OF sedov2d_contrast1e8
+# Fixed by booking the prepaid part of each exchange as total energy (src/hydro/mfm).
+extreme_known_failure(FIXED NAME sedov2d_contrast1e8.synchronised_energy OF sedov2d_contrast1e8
                       LABEL extreme ASSERTS "runs.1.energy_txt_full_sync<=1e-10")
 
 # 4. Cold bulk flow, 2D 32^2, E_kin/E_th = 1e6 (Mach 1342). Control (MfmDualEnergyEta 0,
@@ -106,7 +116,9 @@ extreme_test(NAME coldflow2d SCRIPT coldflow.py
              ARGS --dim 2 --n 32 --ratio 1e6 --t-end-control 2000 --t-end-default 1000
                   --max-du 1e-6 --max-dv 1e-6 --max-energy-default 1e-4 --rank-rtol 0.05
                   --expect-zero exact_bad u_floor)
-extreme_known_failure(NAME coldflow2d.default_heating OF coldflow2d LABEL extreme
+# Fixed by applying the net exchange of each particle once per sync point (the dual-energy
+# update no longer adds |dv|^2/2 of heat for every single pair kick).
+extreme_known_failure(FIXED NAME coldflow2d.default_heating OF coldflow2d LABEL extreme
                       ASSERTS "runs.default.1.max_du_rel<=1e-6" "runs.default.2.max_du_rel<=1e-6")
 
 # 5. Noh implosion, 2D 80^2 in [0, 2)^2, t = 0.6, MaxSizeTimestep 0.01. Measured: median
@@ -125,7 +137,8 @@ extreme_test(NAME noh2d SCRIPT noh.py TIMEOUT 400
 extreme_test(NAME deepbins1d SCRIPT deepbins.py
              ARGS --t-end 0.1 --min-bins 20 --min-span 19 --min-woken 100 --max-energy 5e-7
                   --max-asymmetry 3e-3 --expect-zero exact_bad)
-extreme_known_failure(NAME deepbins1d.mirror_symmetry OF deepbins1d LABEL extreme
+# Fixed by the order-independent net exchange.
+extreme_known_failure(FIXED NAME deepbins1d.mirror_symmetry OF deepbins1d LABEL extreme
                       ASSERTS "runs.1.asymmetry_rho<=1e-8")
 
 # ---------------------------------------------------------------------------------------
