@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Benchmark of the SPH hydro: wall time and cost per particle update, Sod and Sedov (3D).
+"""Benchmark of the hydro schemes: wall time and cost per particle update, Sod and Sedov (3D).
 
 For each problem and kernel it makes the ICs (ics/make_ics.py), runs gadfly and reports:
 
@@ -32,7 +32,11 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 PROGRESS = re.compile(r"^Step\s+\d+\s+t=\S+\s+dt=\S+\s+active=(\d+)")
-KERNELS = {"m4": ("M4/32", "build/release/gadfly", 32), "c6": ("C6/295", "build/sph-c6/gadfly", 0)}
+# label, executable, DesNumNgb, CourantFac (SPH: on H / v_sig; MFM: on dx / (v_sig / 2))
+KERNELS = {"m4": ("SPH M4/32", "build/release/gadfly", 32, 0.15),
+           "c6": ("SPH C6/295", "build/sph-c6/gadfly", 0, 0.15),
+           "mfm": ("MFM HLLC M4/32", "build/mfm/gadfly", 32, 0.2),
+           "mfm-c6": ("MFM HLLC C6/295", "build/mfm-c6/gadfly", 0, 0.2)}
 
 
 def cpu_totals(path: Path) -> dict:
@@ -45,7 +49,7 @@ def cpu_totals(path: Path) -> dict:
 
 
 def run(problem: str, n: int, kernel: str, ranks: int, work: Path, mpirun: list) -> dict:
-    label, exe, ngb = KERNELS[kernel]
+    label, exe, ngb, cfl = KERNELS[kernel]
     d = work / f"{problem}_{n}_{kernel}_np{ranks}"
     d.mkdir(parents=True, exist_ok=True)
     if problem == "sod":
@@ -56,7 +60,8 @@ def run(problem: str, n: int, kernel: str, ranks: int, work: Path, mpirun: list)
                     str(d / "ics")], check=True)
     (d / "run.param").write_text(
         f"InitCondFile {d / 'ics'}\nOutputDir {d / 'out'}\nTimeBegin 0\nTimeMax {t_end}\n"
-        f"TimeOfFirstSnapshot {t_end}\nTimeBetSnapshot 1\nDesNumNgb {ngb}\n")
+        f"TimeOfFirstSnapshot {t_end}\nTimeBetSnapshot 1\nDesNumNgb {ngb}\n"
+        f"CourantFac {cfl}\n")
     t0 = time.monotonic()
     r = subprocess.run(mpirun + [str(ranks), str(ROOT / exe), "--overwrite", str(d / "run.param")],
                        check=True, capture_output=True, text=True)
