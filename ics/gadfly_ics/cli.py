@@ -23,6 +23,7 @@ from .lattice import lattice_ics, perturbed_lattice_ics
 from .plummer import plummer_ics
 from .sedov import sedov_ics
 from .sod import sod_ics
+from .soundwave import soundwave_ics
 from .writer import write_ics
 
 
@@ -148,6 +149,28 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--vy-amp", type=number, default=0.01,
                    help="amplitude of v_y = A sin(4 pi x) (default 0.01)")
     _common(p, "kh")
+
+    p = sub.add_parser("soundwave", help="sound wave, 1D or 3D, uniform or stratified medium "
+                                         "(convergence across time bins, numerics.md 5.4)")
+    p.add_argument("--dim", type=int, choices=(1, 3), default=1, help="dimension (default 1)")
+    p.add_argument("--n", type=int, default=64, help="particles per wavelength along x (64)")
+    p.add_argument("--amplitude", type=number, default=1e-4,
+                   help="A: v = c A sin(2 pi x), rho = rho0 (1 + A sin(2 pi x)) (default 1e-4)")
+    p.add_argument("--c-ratio", type=number, default=1.0,
+                   help="max/min sound speed of a temperature stratification in pressure "
+                        "equilibrium, c ~ ratio^(cos(2 pi x)/2) (default 1: uniform medium)")
+    p.add_argument("--stretch", type=number, default=0.0,
+                   help="lattice stretch s: spacing (1 + s cos(2 pi xi)) / n (default 0)")
+    p.add_argument("--phase", type=number, default=0.0, help="phase of the stretch (default 0)")
+    p.add_argument("--n-trans", type=int, default=8,
+                   help="3D: lattice points across y and z (default 8)")
+    p.add_argument("--profile", choices=("simple", "linear"), default=None,
+                   help="exact simple wave (default in a uniform medium) or the linear form "
+                        "(default, and the only one, in a stratified medium)")
+    p.add_argument("--direction", type=int, choices=(1, -1), default=1,
+                   help="+1 right-moving (default), -1 left-moving")
+    p.add_argument("--gamma", type=number, default=5.0 / 3.0, help="adiabatic index (5/3)")
+    _common(p, "soundwave")
     return parser
 
 
@@ -176,6 +199,11 @@ def make(args: argparse.Namespace) -> ICs:
     if c == "kh":
         return kh_ics(n=args.n, method=args.method, gamma=args.gamma, pressure=args.pressure,
                       rho1=args.rho1, rho2=args.rho2, vy_amp=args.vy_amp)
+    if c == "soundwave":
+        return soundwave_ics(dim=args.dim, n=args.n, amplitude=args.amplitude,
+                             c_ratio=args.c_ratio, stretch=args.stretch, phase=args.phase,
+                             n_trans=args.n_trans, profile=args.profile, gamma=args.gamma,
+                             direction=args.direction)
     raise ValueError(f"unknown subcommand {c}")
 
 
