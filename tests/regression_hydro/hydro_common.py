@@ -61,6 +61,11 @@ def hydro_parser(description: str):
                    "gadfly for the Wendland C6 comparison); must have the problem's dimension")
     p.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
     p.add_argument("--plot-dir", default="", help="write the checkers' PNG plots here")
+    p.add_argument("--rank-rtol", type=float, default=None,
+                   help="np1 vs np2 agreement of the error figures (default RANK_RTOL = 1e-4)")
+    p.add_argument("--particle-rtol", type=float, default=None,
+                   help="np1 vs np2 particle agreement (default PARTICLE_RTOL = 1e-8; the MFM "
+                        "tests of tests/regression_mfm set their measured guard)")
     return p
 
 
@@ -176,8 +181,10 @@ def check_conservation(chk: Checker, tag: str, c: Dict[str, float],
 
 
 def assert_rank_agreement(chk: Checker, tag: str, by_rank: Dict[int, Dict[str, float]],
-                          keys: Sequence[str], rtol: float = RANK_RTOL) -> None:
-    """The measured errors of every rank count agree with the 1-rank ones to ``rtol``."""
+                          keys: Sequence[str], rtol: Optional[float] = RANK_RTOL) -> None:
+    """The measured errors of every rank count agree with the 1-rank ones to ``rtol``
+    (None: RANK_RTOL)."""
+    rtol = RANK_RTOL if rtol is None else rtol
     ranks = sorted(by_rank)
     ref = by_rank[ranks[0]]
     for r in ranks[1:]:
@@ -235,8 +242,10 @@ def snapshot_difference(snap_a: str, snap_b: str) -> Dict[str, float]:
 
 
 def assert_particle_agreement(chk: Checker, tag: str, snaps: Dict[int, str],
-                              rtol: float = PARTICLE_RTOL) -> None:
-    """Every particle's x, v, rho agree between the rank counts to ``rtol`` (round-off)."""
+                              rtol: Optional[float] = PARTICLE_RTOL) -> None:
+    """Every particle's x, v, rho agree between the rank counts to ``rtol`` (round-off;
+    None: PARTICLE_RTOL)."""
+    rtol = PARTICLE_RTOL if rtol is None else rtol
     ranks = sorted(snaps)
     for r in ranks[1:]:
         d = snapshot_difference(snaps[ranks[0]], snaps[r])

@@ -104,8 +104,8 @@ def main() -> None:
         by_rank[np_], snaps[np_] = m, last
     m = by_rank[args.ranks[0]]
     keys = [k for k in m if k.startswith("M@")] + ["growth_time", "mixed"]
-    assert_rank_agreement(chk, tag0, by_rank, keys)
-    assert_particle_agreement(chk, tag0, snaps)
+    assert_rank_agreement(chk, tag0, by_rank, keys, args.rank_rtol)
+    assert_particle_agreement(chk, tag0, snaps, args.particle_rtol)
     if args.growth_time_range:
         lo, hi = args.growth_time_range
         gt = m.get("growth_time", float("nan"))

@@ -127,8 +127,9 @@ def main() -> None:
             chk.figure(f"np{np_}: energy max |dE|/E = {m['energy_rel']:.3e} "
                        "(asserted by the summary_check known-failure test)")
         by_rank[np_] = m
-    assert_rank_agreement(chk, tag0, by_rank, RANK_KEYS)
-    assert_particle_agreement(chk, tag0, {r: by_rank[r]["snap"] for r in by_rank})
+    assert_rank_agreement(chk, tag0, by_rank, RANK_KEYS, args.rank_rtol)
+    assert_particle_agreement(chk, tag0, {r: by_rank[r]["snap"] for r in by_rank},
+                              args.particle_rtol)
     m = by_rank[args.ranks[0]]
     for key, lim in (("radius_error", args.max_radius_error), ("edge_error", args.max_edge_error),
                      ("l1_density", args.max_l1_density),

@@ -109,8 +109,8 @@ def main() -> None:
             check_conservation(chk, name, c, args.max_energy)
             by_rank[np_] = m
             snaps[np_] = snap
-        assert_rank_agreement(chk, f"n{n}", by_rank, ERR_KEYS)
-        assert_particle_agreement(chk, f"n{n}", snaps)
+        assert_rank_agreement(chk, f"n{n}", by_rank, ERR_KEYS, args.rank_rtol)
+        assert_particle_agreement(chk, f"n{n}", snaps, args.particle_rtol)
         m1 = by_rank[args.ranks[0]]
         summary["sizes"][n] = {"n_per_length": n_lin, **{k: m1[k] for k in
                                ERR_KEYS + ("energy_rel", "momentum_rel", "steps", "updates",
