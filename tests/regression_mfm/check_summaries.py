@@ -1,0 +1,55 @@
+#!/usr/bin/env python3
+"""Assert figures in one or more JSON summaries of finished runs (known-failure targets).
+
+    check_summaries.py A.json [B.json ...] --assert "worst.particle_diff<=1e-8" [--assert ...]
+
+Every assertion is checked in every file (a missing key fails). Keys are dotted paths, as in
+tests/regression_hydro/summary_check.py (which handles one file).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+
+OPS = {"<=": lambda a, b: a <= b, ">=": lambda a, b: a >= b, "<": lambda a, b: a < b,
+       ">": lambda a, b: a > b}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("summaries", nargs="+")
+    ap.add_argument("--assert", dest="asserts", action="append", required=True)
+    a = ap.parse_args()
+    failed = 0
+    for path in a.summaries:
+        try:
+            with open(path) as f:
+                data = json.load(f)
+        except FileNotFoundError:
+            print(f"  [FAIL] {path}: missing (did the run test pass?)")
+            failed += 1
+            continue
+        for text in a.asserts:
+            m = re.match(r"^\s*([\w.@|-]+)\s*(<=|>=|<|>)\s*(\S+)\s*$", text)
+            if not m:
+                print(f"bad assertion {text!r}")
+                return 2
+            v = data
+            try:
+                for part in m.group(1).split("."):
+                    v = v[part]
+                ok = OPS[m.group(2)](float(v), float(m.group(3)))
+                shown = f"{float(v):.4g}"
+            except (KeyError, TypeError, ValueError):
+                ok, shown = False, "missing"
+            failed += not ok
+            print(f"  [{'ok' if ok else 'FAIL'}] {path}: {m.group(1)} = {shown} {m.group(2)} "
+                  f"{m.group(3)}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
