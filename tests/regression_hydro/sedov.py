@@ -83,6 +83,8 @@ def main() -> None:
     ap.add_argument("--max-edge-error", type=float)
     ap.add_argument("--max-l1-density", type=float)
     ap.add_argument("--max-angular-scatter", type=float)
+    ap.add_argument("--min-peak-density", type=float, default=None,
+                    help="binned peak density at least this (numerics.md 8.2: 2.5 at 64^3)")
     ap.add_argument("--max-energy", type=float, default=None,
                     help="|dE|/E over the run (not checked if unset: see energy_check.py)")
     ap.add_argument("--compare-nowake", action="store_true")
@@ -137,6 +139,9 @@ def main() -> None:
                      ("penetration", args.max_penetration)):
         if lim is not None:
             chk.check(m[key] <= lim, f"{key} = {m[key]:.4g} <= {lim:g}")
+    if args.min_peak_density is not None:
+        chk.check(m["peak_density"] >= args.min_peak_density,
+                  f"peak_density = {m['peak_density']:.4g} >= {args.min_peak_density:g}")
     summary = {"case": tag0, "t_end": args.t_end, "params": extra,
                "wake": {k: v for k, v in m.items() if k not in ("ekin_hist", "snap")},
                "ekin_wake": m["ekin_hist"]}
