@@ -115,7 +115,11 @@ def main() -> None:
         summary["sizes"][n] = {"n_per_length": n_lin, **{k: m1[k] for k in
                                ERR_KEYS + ("energy_rel", "momentum_rel", "steps", "updates",
                                            "wall", "shock_offset", "contact_offset",
-                                           "p_star", "p_star_exact")}}
+                                           "p_star", "p_star_exact")},
+                               # the checker's contact blip and post-shock oscillation
+                               # (numerics.md 8.1 targets 5 % and 2 %), when measured
+                               **{k: m1[k] for k in ("plateau_p_dev", "plateau_u_dev")
+                                  if k in m1}}
         finest = m1
     ns = list(args.sizes)
     tag = f"n{ns[-1]}"
