@@ -348,15 +348,20 @@ mfm_test(NAME kh2d.n64 DRIVER ${HYDRO_DRIVERS}/kh.py DIM 2 LABELS slow TIMEOUT 3
 mfm_known_failure(NAME kh2d.n64.reference FIXTURES mfm_kh2d_n64 LABEL slow
                   SUMMARIES ${B}/kh2d.n64.json ASSERTS "ref_max_rel<=0.2")
 # 12. Sound wave, 3D: the 1D set-ups of 6 along x of a 1 x W x W box (W = 8 / N, 32
-#     neighbours). Uniform medium: N = 16, 32, 64 (1024 to 4096 particles), rank agreement at
-#     N = 16. Stratified: N = 32, 64, 128 (at N = 16 only 2 bins are occupied), rank agreement
-#     at N = 32.
+#     neighbours), N = 32, 64, 128 (2048 to 8192 particles; at N = 16 the fit is still
+#     pre-asymptotic, local slope -1.65, and only 2 bins are occupied in the stratified case),
+#     rank agreement at N = 32. MaxNumNgbDeviation 1e-5: with the default tolerance (0.05
+#     neighbours of 32) the smoothing lengths of the lattice scatter by 5e-4, a face-closure
+#     error of the same relative size, larger than the wave's dP/P0 = 1.7e-4 at A = 1e-4; it
+#     excites lattice noise (measured v_y rms 0.035 A, L1(v) 0.063, 0.124, 0.0071 for N = 16,
+#     32, 64: not monotone); with 1e-5: 0.048, 0.015, 0.0042 (slope -1.76 over 16-64).
 mfm_test(NAME soundwave3d.uniform DRIVER soundwave.py DIM 3 LABELS slow TIMEOUT 3600
-         ARGS --dim 3 --sizes 16 32 64 --amplitude 1e-4 --all-ranks-sizes 16 --max-bins 1
-              --max-slope -1.8 --plot-dir ${B}/img)
+         ARGS --dim 3 --sizes 32 64 128 --amplitude 1e-4 --all-ranks-sizes 32 --max-bins 1
+              --max-slope -1.8 --param MaxNumNgbDeviation=1e-5 --plot-dir ${B}/img)
 mfm_test(NAME soundwave3d.bins DRIVER soundwave.py DIM 3 LABELS slow TIMEOUT 3600
          FIXTURES_SETUP mfm_soundwave3d_bins
          ARGS --dim 3 --sizes 32 64 128 --amplitude 1e-6 --c-ratio 4 --all-ranks-sizes 32
-              --min-bins 3 --particle-rtol 1e-6 --plot-dir ${B}/img)
+              --min-bins 3 --particle-rtol 1e-6 --param MaxNumNgbDeviation=1e-5
+              --plot-dir ${B}/img)
 mfm_known_failure(NAME soundwave3d.bins.order FIXTURES mfm_soundwave3d_bins LABEL slow
                   SUMMARIES ${B}/soundwave3d.bins.json ASSERTS "slope_l1_velocity<=-1.8")
