@@ -212,8 +212,8 @@ mfm_test(NAME sedov3d.n32 DRIVER ${HYDRO_DRIVERS}/sedov.py DIM 3 TIMEOUT 900
               --max-edge-error 0.042 --max-l1-density 0.29 --max-angular-scatter 1.2e-3
               --particle-rtol 0.02)
 #    Energy to round-off (numerics.md 8.2, B-exact: < 1e-10) at t_end: missed. The u floor
-#    (never lose more than half of u in one exchange, numerics.md 4.11) fires in the cold gas
-#    (P0 = 1e-6) ahead of the shock and changes the energy by design. measured 1.28e-8
+#    (never lose more than half of u in one exchange, numerics.md 4.11) fires in 3 steps (with
+#    the dual-energy switch in two: kinetic-dominated gas) and changes the energy by design. measured 1.28e-8
 #    at t_end; the exchange error of the steps without u floor / dual energy is 1e-13, of the
 #    three steps with them up to 8.0e-9.
 mfm_known_failure(NAME sedov3d.n32.energy FIXTURES mfm_sedov3d_n32
