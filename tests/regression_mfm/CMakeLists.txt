@@ -330,9 +330,11 @@ mfm_test(NAME sod3d.mach1.5.n16 DRIVER ${HYDRO_DRIVERS}/sod.py DIM 3 LABELS slow
 # 10. Sedov 3D at 64^3 (262144 particles): radius within max(1 H, 0.02 R_s) = H = 0.089 R_s
 #     and peak density >= 2.5 (numerics.md 8.2, MFM at 64^3); energy at t_end to round-off
 #     (known-failure, as at 32^3: the u floor).
+#     measured (np1): radius_error 0.0185 (0.21 H), peak density 2.66, l1 0.071, edge 0.016,
+#     energy 2.0e-8 at t_end (792 u-floor events; history 5.2e-4); limit 5e-8 (+150 %).
 mfm_test(NAME sedov3d.n64 DRIVER ${HYDRO_DRIVERS}/sedov.py DIM 3 LABELS slow TIMEOUT 7200
          FIXTURES_SETUP mfm_sedov3d_n64
-         CASE_ARGS --max-energy-output 1e-6
+         CASE_ARGS --max-energy-output 5e-8
          ARGS --dim 3 --n 64 --t-end 0.05 --max-energy 1e-3 --max-radius-error 0.089
               --min-peak-density 2.5 --particle-rtol 1)
 mfm_known_failure(NAME sedov3d.n64.energy FIXTURES mfm_sedov3d_n64 LABEL slow

@@ -100,8 +100,9 @@ def main() -> int:
            "--workdir", args.workdir, *rest]
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(
-        [os.path.join(args.source_dir, "tests", "regression_hydro"), HERE,
-         env.get("PYTHONPATH", "")])
+        [os.path.join(args.source_dir, "tests", d) for d in ("regression", "regression_hydro")]
+        + [HERE, os.path.join(args.source_dir, "scripts"), os.path.join(args.source_dir, "ics"),
+           env.get("PYTHONPATH", "")])
     sys.stdout.flush()
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, bufsize=1)
