@@ -332,14 +332,19 @@ mfm_test(NAME sod3d.mach1.5.n16 DRIVER ${HYDRO_DRIVERS}/sod.py DIM 3 LABELS slow
 #     (known-failure, as at 32^3: the u floor).
 #     measured (np1): radius_error 0.0185 (0.21 H), peak density 2.66, l1 0.071, edge 0.016,
 #     energy 2.0e-8 at t_end (792 u-floor events; history 5.2e-4); limit 5e-8 (+150 %).
+#     np1 vs np2: figures 3.3e-4 (radius_error), particles dx/L 0.025, dv/vmax 0.41 (chaotic,
+#     as the 3D Sod tube): --rank-rtol 3.3e-3 (x 10), 1e-4 is rank_agreement.sedov3d.n64.
 mfm_test(NAME sedov3d.n64 DRIVER ${HYDRO_DRIVERS}/sedov.py DIM 3 LABELS slow TIMEOUT 7200
          FIXTURES_SETUP mfm_sedov3d_n64
          CASE_ARGS --max-energy-output 5e-8
          ARGS --dim 3 --n 64 --t-end 0.05 --max-energy 1e-3 --max-radius-error 0.089
-              --min-peak-density 2.5 --particle-rtol 1)
+              --min-peak-density 2.5 --rank-rtol 3.3e-3 --particle-rtol 10)
 mfm_known_failure(NAME sedov3d.n64.energy FIXTURES mfm_sedov3d_n64 LABEL slow
                   SUMMARIES ${B}/sedov3d.n64.mfm.json
                   ASSERTS "worst.energy_output<=1e-10" "worst.exchange_error<=1e-10")
+mfm_known_failure(NAME rank_agreement.sedov3d.n64 FIXTURES mfm_sedov3d_n64 LABEL slow
+                  SUMMARIES ${B}/sedov3d.n64.mfm.json
+                  ASSERTS "worst.rank_error_diff<=1e-4" "worst.particle_diff<=1e-8")
 # 11. Kelvin-Helmholtz at 64 per unit length (6188 particles), 1 rank: growth time in
 #     [0.5, 0.9]; M(t) against the SPH n128 table within 20 % (the SPH kh2d.n64 criterion;
 #     the table is an SPH run, not a converged solution).
