@@ -5,7 +5,7 @@
 # sedov.py, kh.py) with MFM arguments, or soundwave.py here - and then asserts on every run:
 #   * the largest relative energy error of the flux exchange ("MFM totals" line) <= 1e-10,
 #     the per-step target of the exact pairwise exchange (numerics.md 5.4; round-off, measured
-#     1e-16 to 5e-14), outside the steps where the dual-energy switch or the u floor fired (they
+#     1e-16 to 1e-12), outside the steps where the dual-energy switch or the u floor fired (they
 #     change u by design, numerics.md 4.11);
 #   * |E(t) - E(0)| / E(0) <= 1e-10 at the snapshot times (numerics.md 8.2: "to round-off
 #     (<1e-10) in B-exact"). Only there: a snapshot ends a timeline segment, where nothing is
@@ -27,11 +27,14 @@
 # (x86-64, GCC, Release, docs/validation.md) plus the stated margin. The others are targets of
 # numerics.md or of the brief.
 #
-# Particle-level rank agreement: MFM's np1 and np2 runs differ by 1e-7 to 1e-3 (dv / v_max) in
-# the shock tests, where SPH gives 1e-12: a round-off difference of the domain decomposition
-# (order of sums) flips a discrete decision of the MFM (limiter, Riemann fall-back, wake-up,
-# u floor) near a discontinuity (docs/validation.md). Each test asserts its measured value x 10
-# (--particle-rtol); the 1e-8 of the SPH tests is the known-failure test rank_agreement.particles.
+# Particle-level rank agreement: MFM's np1 and np2 runs differ by 1e-7 to 2e-3 (dv / v_max) in
+# the 1D/2D shock tests and Sedov 32^3, where SPH gives 1e-12: a round-off difference of the
+# domain decomposition (order of sums) flips a discrete decision of the MFM (limiter, Riemann
+# fall-back, wake-up, u floor) near a discontinuity. In the 3D Sod tube and Sedov 64^3 they
+# differ by O(1): the flow is chaotic at the particle scale (a 1e-16 perturbation of the ICs on
+# 1 rank gives the same spread; docs/validation.md). Each test asserts its measured value x 10
+# (--particle-rtol; 10 = not asserted, where O(1)); the 1e-8 of the SPH tests is the
+# known-failure test rank_agreement.particles.
 if(NOT COMMAND gadfly_regression)
   message(STATUS "regression_mfm: tests/regression not configured (needs a 3D build), skipped")
   return()
