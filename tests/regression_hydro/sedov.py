@@ -83,6 +83,8 @@ def main() -> None:
     ap.add_argument("--max-edge-error", type=float)
     ap.add_argument("--max-l1-density", type=float)
     ap.add_argument("--max-angular-scatter", type=float)
+    ap.add_argument("--min-peak-density", type=float, default=None,
+                    help="binned peak density at least this (numerics.md 8.2: 2.5 at 64^3)")
     ap.add_argument("--max-energy", type=float, default=None,
                     help="|dE|/E over the run (not checked if unset: see energy_check.py)")
     ap.add_argument("--compare-nowake", action="store_true")
@@ -127,8 +129,9 @@ def main() -> None:
             chk.figure(f"np{np_}: energy max |dE|/E = {m['energy_rel']:.3e} "
                        "(asserted by the summary_check known-failure test)")
         by_rank[np_] = m
-    assert_rank_agreement(chk, tag0, by_rank, RANK_KEYS)
-    assert_particle_agreement(chk, tag0, {r: by_rank[r]["snap"] for r in by_rank})
+    assert_rank_agreement(chk, tag0, by_rank, RANK_KEYS, args.rank_rtol)
+    assert_particle_agreement(chk, tag0, {r: by_rank[r]["snap"] for r in by_rank},
+                              args.particle_rtol)
     m = by_rank[args.ranks[0]]
     for key, lim in (("radius_error", args.max_radius_error), ("edge_error", args.max_edge_error),
                      ("l1_density", args.max_l1_density),
@@ -136,6 +139,9 @@ def main() -> None:
                      ("penetration", args.max_penetration)):
         if lim is not None:
             chk.check(m[key] <= lim, f"{key} = {m[key]:.4g} <= {lim:g}")
+    if args.min_peak_density is not None:
+        chk.check(m["peak_density"] >= args.min_peak_density,
+                  f"peak_density = {m['peak_density']:.4g} >= {args.min_peak_density:g}")
     summary = {"case": tag0, "t_end": args.t_end, "params": extra,
                "wake": {k: v for k, v in m.items() if k not in ("ekin_hist", "snap")},
                "ekin_wake": m["ekin_hist"]}

@@ -109,13 +109,17 @@ def main() -> None:
             check_conservation(chk, name, c, args.max_energy)
             by_rank[np_] = m
             snaps[np_] = snap
-        assert_rank_agreement(chk, f"n{n}", by_rank, ERR_KEYS)
-        assert_particle_agreement(chk, f"n{n}", snaps)
+        assert_rank_agreement(chk, f"n{n}", by_rank, ERR_KEYS, args.rank_rtol)
+        assert_particle_agreement(chk, f"n{n}", snaps, args.particle_rtol)
         m1 = by_rank[args.ranks[0]]
         summary["sizes"][n] = {"n_per_length": n_lin, **{k: m1[k] for k in
                                ERR_KEYS + ("energy_rel", "momentum_rel", "steps", "updates",
                                            "wall", "shock_offset", "contact_offset",
-                                           "p_star", "p_star_exact")}}
+                                           "p_star", "p_star_exact")},
+                               # the checker's contact blip and post-shock oscillation
+                               # (numerics.md 8.1 targets 5 % and 2 %), when measured
+                               **{k: m1[k] for k in ("plateau_p_dev", "plateau_u_dev")
+                                  if k in m1}}
         finest = m1
     ns = list(args.sizes)
     tag = f"n{ns[-1]}"
