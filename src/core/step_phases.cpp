@@ -67,7 +67,16 @@ void Simulation::drift_to(IntTime ti) {
   const double dt = t_new - t_old;
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     Vec3& x = particles_.pos[i];
-    const Vec3& v = particles_.vel[i];
+    Vec3 v = particles_.vel[i];
+    if (kMfm && i < particles_.n_gas()) {
+      // MFM drifts the gas with its own predicted mid-interval velocity, v_sync + a (t_mid -
+      // t_sync), not with the pair-prepaid velocity: a particle whose neighbours sit in other
+      // bins has prepaid half-impulses over unequal intervals, which cancel in the sum of the
+      // forces but not in the velocity, and drifting with it broke second order across bins
+      // (sound-wave test; numerics.md 5.4 "the particle velocity used for drifting").
+      for (int d = 0; d < 3; ++d)
+        v[d] = particles_.vel_pred[i][d] + 0.5 * particles_.acc_hydro[i][d] * dt;
+    }
     for (int d = 0; d < kDim; ++d) {
       x[d] += v[d] * dt;
       if (box_.periodic[d]) {

@@ -323,12 +323,12 @@ std::vector<KeySpec> build_schema() {
       integer("MfmSlopeLimiterTolerance", S::Hydro)
           .def(1)
           .ge(0)
-          .le(2)
+          .le(3)
           .restart_ok()
-          .doc("MFM only: GIZMO's SLOPE_LIMITER_TOLERANCE for the cell limiter: 0 conservative "
-               "(2 alpha_lim, no overshoot), 1 default, 2 aggressive (alpha_lim / 2, overshoot "
-               "0.125); without self-gravity the default is GIZMO's pure-hydro form (d = H, "
-               "overshoot 0.1; numerics.md 4.6.1)"),
+          .doc("MFM only: the GIZMO cell limiter's variant (numerics.md 4.6.1): 0 conservative "
+               "(2 alpha_lim), 1 default (d = max(H, r_max), no overshoot), 2 aggressive "
+               "(d = H, alpha_lim / 2, overshoot 0.125), 3 GIZMO's pure-hydro form (d = H, "
+               "overshoot 0.1)"),
       real("MfmDualEnergyEta", S::Hydro)
           .def(1e-3)
           .ge(0)

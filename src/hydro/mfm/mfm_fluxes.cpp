@@ -145,18 +145,23 @@ MfmSettings read_mfm_settings(const params::ParameterSet& p) {
   s.dual_energy_eta = p.get_double("MfmDualEnergyEta");
   s.wake_factor = p.get_double("WakeUpFactor");
   s.max_bin_delta = static_cast<int>(p.get_int("TimeBinNeighbourMaxDelta"));
-  // numerics.md 4.6.1: GIZMO's pure-hydro limiter without self-gravity, the general one with.
-  const bool gravity = p.get_int("SelfGravityOn") != 0;
-  s.limiter_d_uses_rmax = gravity;
-  s.limiter_overshoot = gravity ? 0.0 : 0.1;
+  // numerics.md 4.6.1 and 0.1: d_i = max(H_i, r_max), no overshoot by default. GIZMO's
+  // pure-hydro form (d = H, s = 0.1) measured worse here (Sod 3D 147k L1(rho) 0.0135 vs 0.0133,
+  // Toro 123 L1(P) +40 %, Sedov 3D shock scatter x3), so it is an option, not the default.
+  s.limiter_d_uses_rmax = true;
+  s.limiter_overshoot = 0.0;
+  s.limiter_alpha_scale = 1.0;
   switch (p.get_int("MfmSlopeLimiterTolerance")) {
     case 0:  // conservative
       s.limiter_alpha_scale = 2.0;
-      s.limiter_overshoot = 0.0;
       break;
     case 2:  // aggressive
       s.limiter_alpha_scale = 0.5;
       s.limiter_overshoot = 0.125;
+      s.limiter_d_uses_rmax = false;
+      break;
+    case 3:  // GIZMO's pure-hydro form
+      s.limiter_overshoot = 0.1;
       s.limiter_d_uses_rmax = false;
       break;
     default:

@@ -29,13 +29,11 @@ struct MfmSettings {
   double dual_energy_eta = 1e-3;  ///< MfmDualEnergyEta (Bryan et al. 1995 eta_1)
   double wake_factor = 4.1;       ///< WakeUpFactor (0: no wake-ups)
   int max_bin_delta = 2;          ///< TimeBinNeighbourMaxDelta
-  // Stage-1 (GIZMO cell) limiter variant, numerics.md 4.6.1: GIZMO's pure-hydro form (no self-
-  // gravity: d_i = H_i, overshoot s = 0.1) or the general one (d_i = max(H_i, r_max), s = 0),
-  // then MfmSlopeLimiterTolerance 0 (conservative: 2 alpha_lim, s = 0), 1, 2 (aggressive:
-  // d_i = H_i, alpha_lim / 2, s = 0.125).
-  double limiter_overshoot = 0.1;
+  // Stage-1 (GIZMO cell) limiter variant, numerics.md 4.6.1 (MfmSlopeLimiterTolerance): the
+  // overshoot s, a factor on alpha_lim, and whether d_i = max(H_i, r_max) (else H_i).
+  double limiter_overshoot = 0.0;
   double limiter_alpha_scale = 1.0;
-  bool limiter_d_uses_rmax = false;
+  bool limiter_d_uses_rmax = true;
 };
 
 /// Read the MFM settings from the Hydro and Time sections.
