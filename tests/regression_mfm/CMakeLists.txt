@@ -318,13 +318,23 @@ foreach(m 1.5 100)
                 --max-plateau-error 0.01 --particle-rtol 1e-3)
 endforeach()
 # 9. Sod 3D at 32 across (147456 particles): L1(rho) <= 0.030 (the target of the SPH tests,
-#    sod3d.std.n32), and the 3D plateau target of numerics.md 8.1 (known-failure at n16).
+#    sod3d.std.n32). measured (np1): l1 rho 0.0130 (SPH 0.0279), v 0.0306 (0.0673), P 0.0134
+#    (0.0310): first-order convergence from 16 across (SPH: none); limits for v, P: + 15 %.
 mfm_test(NAME sod3d.std.n32 DRIVER ${HYDRO_DRIVERS}/sod.py DIM 3 LABELS slow TIMEOUT 7200
          FIXTURES_SETUP mfm_sod3d_std_n32
-         ARGS --dim 3 --sizes 32 --max-l1-density 0.030 --rank-rtol 1e9 --particle-rtol 10)
-mfm_known_failure(NAME sod3d.std.n32.plateau FIXTURES mfm_sod3d_std_n32 LABEL slow
+         ARGS --dim 3 --sizes 32 --max-l1-density 0.030 --max-l1-velocity 0.035
+              --max-l1-pressure 0.0155 --rank-rtol 1e9 --particle-rtol 10)
+#    The 3D plateau target (numerics.md 8.1: 3 %), missed at 16 across, is met at 32 across
+#    (measured P* 1.3 %, left-star P 2.2 %, u 1.0 %, right-star P 1.0 %).
+mfm_summary_check(NAME sod3d.std.n32.plateau FIXTURES mfm_sod3d_std_n32 LABELS slow
                   SUMMARIES ${B}/sod3d.std.n32.json
-                  ASSERTS "sizes.32.p_star_error<=0.03" "sizes.32.left_star_p_error<=0.03")
+                  ASSERTS "sizes.32.p_star_error<=0.03" "sizes.32.u_star_error<=0.03"
+                          "sizes.32.left_star_p_error<=0.03" "sizes.32.left_star_u_error<=0.03")
+#    Contact blip < 5 % and post-shock oscillation < 2 %: still missed at 32 across (measured
+#    5.0 %, 3.7 %; 16 across: 10.8 %, 7.3 %).
+mfm_known_failure(NAME sod3d.std.n32.contact FIXTURES mfm_sod3d_std_n32 LABEL slow
+                  SUMMARIES ${B}/sod3d.std.n32.json
+                  ASSERTS "sizes.32.plateau_p_dev<0.05" "sizes.32.plateau_u_dev<0.02")
 #    Mach 1.5 at 16 across. measured (np1 / np2): l1 rho 0.0296 / 0.0289 (SPH 0.0244), v 0.0525
 #    / 0.0495 (SPH 0.0768), P 0.0288 / 0.0287 (SPH 0.0356); P* 6.4 % (SPH +23 %); + 15 %.
 mfm_test(NAME sod3d.mach1.5.n16 DRIVER ${HYDRO_DRIVERS}/sod.py DIM 3 LABELS slow TIMEOUT 1800
