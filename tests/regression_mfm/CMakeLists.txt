@@ -290,8 +290,12 @@ mfm_test(NAME soundwave1d.bins DRIVER soundwave.py DIM 1 TIMEOUT 300
 #       1.4 at C = 0.2, 0.1, 0.05) independent of N. With every particle on one bin (c below)
 #       the same set-up converges at -1.94. docs/validation.md, "MFM: second order across
 #       time bins".
-mfm_known_failure(NAME soundwave1d.bins.order FIXTURES mfm_soundwave1d_bins
-                  SUMMARIES ${B}/soundwave1d.bins.json ASSERTS "slope_l1_velocity<=-1.8")
+#    Fixed (was a known failure at slope -0.19): MFM now drifts the gas with each particle's own
+#    predicted velocity (src/core/step_phases.cpp drift_to). measured after the fix: 0.119,
+#    0.0465, 0.0101, 0.00243, slope -1.91, the one-bin control's accuracy.
+mfm_summary_check(NAME soundwave1d.bins.order FIXTURES mfm_soundwave1d_bins
+                  SUMMARIES ${B}/soundwave1d.bins.json ASSERTS "slope_l1_velocity<=-1.8"
+                  LABELS regression)
 #    c) Control: the stratified medium of b) with every particle on one bin (MaxSizeTimestep
 #       0.05 / N, half the shortest CFL step). measured: 0.118, 0.0449, 0.00950, 0.00226,
 #       slope -1.94 (P: -1.80); guard on N = 256: + 25 %.
