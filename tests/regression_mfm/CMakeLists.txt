@@ -331,6 +331,11 @@ mfm_test(NAME sod3d.std.n32 DRIVER ${HYDRO_DRIVERS}/sod.py DIM 3 LABELS slow TIM
          FIXTURES_SETUP mfm_sod3d_std_n32
          ARGS --dim 3 --sizes 32 --max-l1-density 0.030 --max-l1-velocity 0.035
               --max-l1-pressure 0.0155 --rank-rtol 1e9 --particle-rtol 10)
+#    The MFM issue's target on this set-up: L1(rho) <= 0.012 with MFM-HLLC. Missed: 0.0130 at
+#    a0cc347, 0.0135 on the final code (GIZMO general limiter; 0.0128 with MfmEntropicSwitch 0).
+#    The contact (x = 1.11-1.15) carries a third of it, the shock a tenth (docs/validation.md).
+mfm_known_failure(NAME sod3d.std.n32.target FIXTURES mfm_sod3d_std_n32 LABEL slow
+                  SUMMARIES ${B}/sod3d.std.n32.json ASSERTS "sizes.32.l1_density<=0.012")
 #    The 3D plateau target (numerics.md 8.1: 3 %), missed at 16 across, is met at 32 across
 #    (measured P* 1.3 %, left-star P 2.2 %, u 1.0 %, right-star P 1.0 %).
 mfm_summary_check(NAME sod3d.std.n32.plateau FIXTURES mfm_sod3d_std_n32 LABELS slow
