@@ -81,6 +81,7 @@ CONFIGS: Dict[str, dict] = {
                           "GADFLY_RIEMANN": "HLLC"}},
 }
 COMMON_EXPECT = {"GADFLY_DIM": "3"}
+RUN_ORDER = ("sph-m4", "mfm-hllc", "mfm-hll", "mfm-exact", "sph-c6", "mfm-c6")
 
 #: name -> (label, kind, make_ics options without the size, end time)
 PROBLEMS: Dict[str, dict] = {
@@ -334,6 +335,7 @@ def headline(rows: Sequence[dict], slow: str = "sph-c6", fast: str = "mfm-hllc")
     for c in (slow, fast):
         if c in g:
             out[f"us_{c}"] = mean(r["us"] for r in g[c])
+            out[f"us_cpu_{c}"] = mean(r.get("us_cpu") for r in g[c])
     return out
 
 
@@ -366,14 +368,16 @@ def fmt(x, spec: str = ".3g", none: str = "-") -> str:
 
 SOD_COLS = [("config", "configuration", None), ("cfl", "CFL", "g"), ("steps", "steps", "d"),
             ("updates", "updates", ","), ("wall", "wall s", ".1f"), ("us", "us/upd/core", ".1f"),
-            ("us_hydro", "hydro us/upd/core", ".1f"), ("l1_density", "L1 rho", ".4f"),
+            ("us_hydro", "hydro us/upd/core", ".1f"), ("us_cpu", "CPU us/upd", ".1f"),
+            ("l1_density", "L1 rho", ".4f"),
             ("l1_velocity", "L1 v", ".4f"), ("l1_pressure", "L1 P", ".4f"),
             ("shock_offset", "shock dx", ".4f"), ("max_dE", "max dE/E", ".1e"),
             ("final_dE", "end dE/E", ".1e"), ("load", "load", ".1f")]
 SEDOV_COLS = [("config", "configuration", None), ("cfl", "CFL", "g"), ("steps", "steps", "d"),
               ("updates", "updates", ","), ("wall", "wall s", ".1f"),
               ("us", "us/upd/core", ".1f"), ("us_hydro", "hydro us/upd/core", ".1f"),
-              ("l1_density", "L1 rho", ".4f"), ("radius_error", "R_peak err", ".4f"),
+              ("us_cpu", "CPU us/upd", ".1f"), ("l1_density", "L1 rho", ".4f"),
+              ("radius_error", "R_peak err", ".4f"),
               ("edge_error", "R_edge err", ".4f"), ("peak_density", "peak rho", ".3f"),
               ("max_dE", "max dE/E", ".1e"), ("final_dE", "end dE/E", ".1e"),
               ("load", "load", ".1f")]
@@ -445,7 +449,9 @@ def report(by_problem: Dict[str, List[dict]]) -> str:
                 f"CFL {q['cfl']:g}: time {q['time_ratio']:.2f}x, error {q['error_ratio']:.2f}x"
                 for q in h["equal_cfl"]))
         out.append(f"* us/upd/core (mean over CFL): SPH-C6/295 {fmt(h.get('us_sph-c6'), '.1f')}"
-                   f", MFM-M4/32 HLLC {fmt(h.get('us_mfm-hllc'), '.1f')}")
+                   f", MFM-M4/32 HLLC {fmt(h.get('us_mfm-hllc'), '.1f')}; CPU us/upd: "
+                   f"{fmt(h.get('us_cpu_sph-c6'), '.1f')}, "
+                   f"{fmt(h.get('us_cpu_mfm-hllc'), '.1f')}")
         hx = pair_ratios(rows, "mfm-hll", "mfm-exact")
         if hx:
             out.append("* HLL / exact: " + "; ".join(
@@ -704,10 +710,17 @@ def do_run(problem: str, n: int, config: str, cfl: float, ranks: int, exe_info: 
         rec["status"] = "failed"
     else:
         rec["status"] = "ok"
+    try:
+        changed = sha256(Path(exe_info["exe"])) != exe_info["sha256"]
+    except OSError:
+        changed = True
+    if changed:  # rebuilt while running: the timing belongs to neither build
+        rec["status"] = "exe-changed"
     if rec["status"] != "ok":
         rec["log_tail"] = (stdout.splitlines()[-15:] + stderr.splitlines()[-15:])
     if rec["updates"]:
         rec["us"] = 1e6 * wall * ranks / rec["updates"]
+        rec["us_cpu"] = 1e6 * rec["cpu_s"] / rec["updates"]
         rec["us_hydro"] = (1e6 * (ct.get("density", 0.0) + ct.get("hydro", 0.0)) * ranks
                            / rec["updates"]) if ct else None
     if rec["status"] == "ok":
@@ -731,6 +744,8 @@ def load_cache(cache: Path) -> List[dict]:
         except json.JSONDecodeError:
             continue
         r["_file"] = str(f)
+        if r.get("us_cpu") is None and r.get("cpu_s") and r.get("updates"):
+            r["us_cpu"] = 1e6 * r["cpu_s"] / r["updates"]
         out.append(r)
     return out
 
@@ -742,7 +757,8 @@ def select(records: Sequence[dict], problem: str, n: int, configs: Sequence[str]
     for c in configs:
         for cfl in cfls:
             cand = [r for r in records if r["problem"] == problem and r["n"] == n
-                    and r["config"] == c and abs(r["cfl"] - cfl) < 1e-12 and r["ranks"] == ranks]
+                    and r["config"] == c and abs(r["cfl"] - cfl) < 1e-12 and r["ranks"] == ranks
+                    and r.get("status") != "exe-changed"]
             if not cand:
                 continue
             cur = current.get(c, {})
@@ -820,11 +836,27 @@ def main(argv=None) -> int:
                 for cfl in a.cfl:
                     key = run_key(p, size[p], c, cfl, a.ranks, info["git"], info["sha256"])
                     r = done.get(key)
-                    if r and (r.get("status") == "ok" or not a.retry_failed):
+                    if r and (r.get("status") == "ok" or not (a.retry_failed or
+                                                              r.get("status") == "exe-changed")):
                         continue
                     todo.append((p, c, cfl, key))
+        # Cheapest first (M4 before C6, large CFL first) so an interrupted study has the
+        # most configurations on every problem; the cache makes the order irrelevant.
+        prio = {c: i for i, c in enumerate(RUN_ORDER)}
+        todo.sort(key=lambda q: (prio.get(q[1], 99), -q[2], a.problems.index(q[0])))
         print(f"# {len(todo)} runs to do ({len(done)} cached); load: {uptime()}", flush=True)
         for k, (p, c, cfl, key) in enumerate(todo, 1):
+            # The executables may be rebuilt during a long study: probe again, and skip
+            # a case the new build already has in the cache.
+            info = probe_executable(a.build_root, c)
+            if info["problems"]:
+                print(f"# [{k}/{len(todo)}] skipping {c}: " + "; ".join(info["problems"]),
+                      flush=True)
+                continue
+            current[c] = info
+            key = run_key(p, size[p], c, cfl, a.ranks, info["git"], info["sha256"])
+            if (cache / "runs" / f"{key}.json").exists() and not a.retry_failed:
+                continue
             ics = make_ics(p, size[p], cache / "ics")
             rec = do_run(p, size[p], c, cfl, a.ranks, current[c], cache / "work", ics, mpirun,
                          a.nice, a.timeout, a.keep_snapshots)
