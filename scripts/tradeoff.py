@@ -94,7 +94,7 @@ PROBLEMS: Dict[str, dict] = {
 
 DEFAULT_CFL = (0.05, 0.1, 0.2)
 QUICK = {"problems": ["sod-m1.5", "sedov"], "configs": ["sph-m4", "mfm-hllc"], "cfl": [0.2],
-         "sod_n": 8, "sedov_n": 12, "ranks": 1}
+         "sod_n": [8], "sedov_n": [12], "ranks": 1}
 
 #: the error plotted and used for the Pareto front, the budgets and the headline
 PRIMARY_ERROR = "l1_density"
@@ -308,7 +308,7 @@ def group_curves(rows: Sequence[dict], key: str = PRIMARY_ERROR) -> Dict[str, Li
             continue
         out.setdefault(r["config"], []).append(r)
     for v in out.values():
-        v.sort(key=lambda r: r["cfl"])
+        v.sort(key=lambda r: (r["n"], r["cfl"]))
     return out
 
 
@@ -328,8 +328,9 @@ def headline(rows: Sequence[dict], slow: str = "sph-c6", fast: str = "mfm-hllc")
     if slow in g and fast in g:
         out.update(equal_error_ratio(curve(g[slow]), curve(g[fast])))
         # Equal CFL comparison, for reference (errors differ there).
-        pairs = [(a, b) for a in g[slow] for b in g[fast] if a["cfl"] == b["cfl"]]
-        out["equal_cfl"] = [{"cfl": a["cfl"], "time_ratio": a["wall"] / b["wall"],
+        pairs = [(a, b) for a in g[slow] for b in g[fast]
+                 if a["cfl"] == b["cfl"] and a["n"] == b["n"]]
+        out["equal_cfl"] = [{"cfl": a["cfl"], "n": a["n"], "time_ratio": a["wall"] / b["wall"],
                              "error_ratio": a[PRIMARY_ERROR] / b[PRIMARY_ERROR]}
                             for a, b in pairs]
     for c in (slow, fast):
@@ -345,8 +346,8 @@ def pair_ratios(rows: Sequence[dict], a: str, b: str) -> List[dict]:
     out = []
     for ra in g.get(a, []):
         for rb in g.get(b, []):
-            if ra["cfl"] == rb["cfl"]:
-                out.append({"cfl": ra["cfl"], "wall": ra["wall"] / rb["wall"],
+            if ra["cfl"] == rb["cfl"] and ra["n"] == rb["n"]:
+                out.append({"cfl": ra["cfl"], "n": ra["n"], "wall": ra["wall"] / rb["wall"],
                             "us": ra["us"] / rb["us"],
                             "error": ra[PRIMARY_ERROR] / rb[PRIMARY_ERROR]})
     return out
@@ -366,14 +367,14 @@ def fmt(x, spec: str = ".3g", none: str = "-") -> str:
     return format(x, spec)
 
 
-SOD_COLS = [("config", "configuration", None), ("cfl", "CFL", "g"), ("steps", "steps", "d"),
+SOD_COLS = [("config", "configuration", None), ("n", "n", "d"), ("cfl", "CFL", "g"), ("steps", "steps", "d"),
             ("updates", "updates", ","), ("wall", "wall s", ".1f"), ("us", "us/upd/core", ".1f"),
             ("us_hydro", "hydro us/upd/core", ".1f"), ("us_cpu", "CPU us/upd", ".1f"),
             ("l1_density", "L1 rho", ".4f"),
             ("l1_velocity", "L1 v", ".4f"), ("l1_pressure", "L1 P", ".4f"),
             ("shock_offset", "shock dx", ".4f"), ("max_dE", "max dE/E", ".1e"),
             ("final_dE", "end dE/E", ".1e"), ("load", "load", ".1f")]
-SEDOV_COLS = [("config", "configuration", None), ("cfl", "CFL", "g"), ("steps", "steps", "d"),
+SEDOV_COLS = [("config", "configuration", None), ("n", "n", "d"), ("cfl", "CFL", "g"), ("steps", "steps", "d"),
               ("updates", "updates", ","), ("wall", "wall s", ".1f"),
               ("us", "us/upd/core", ".1f"), ("us_hydro", "hydro us/upd/core", ".1f"),
               ("us_cpu", "CPU us/upd", ".1f"), ("l1_density", "L1 rho", ".4f"),
@@ -389,7 +390,7 @@ def markdown_table(rows: Sequence[dict], kind: str) -> str:
     lines = ["| " + " | ".join(c[1] for c in cols) + " |",
              "|" + "|".join("---" for _ in cols) + "|"]
     order = {c: i for i, c in enumerate(CONFIGS)}
-    for r in sorted(rows, key=lambda r: (order.get(r["config"], 99), r["cfl"])):
+    for r in sorted(rows, key=lambda r: (order.get(r["config"], 99), r["n"], r["cfl"])):
         cells = []
         for key, _, spec in cols:
             if key == "config":
@@ -423,15 +424,17 @@ def report(by_problem: Dict[str, List[dict]]) -> str:
     for p, rows in by_problem.items():
         if not rows:
             continue
-        n = rows[0]["n"]
-        npart = sod_particles(n) if PROBLEMS[p]["kind"] == "sod" else n ** 3
-        out.append(f"### {PROBLEMS[p]['label']} (n = {n}, {npart:,} particles, "
-                   f"{rows[0]['ranks']} ranks)\n")
+        ns = sorted({r["n"] for r in rows})
+        npart = ", ".join(f"{sod_particles(n) if PROBLEMS[p]['kind'] == 'sod' else n ** 3:,}"
+                          for n in ns)
+        out.append(f"### {PROBLEMS[p]['label']} (n = {', '.join(map(str, ns))}: {npart} "
+                   f"particles, {rows[0]['ranks']} ranks)\n")
         out.append(markdown_table(rows, PROBLEMS[p]["kind"]))
         out.append("")
         ok = [r for r in rows if r.get("status") == "ok" and r.get(PRIMARY_ERROR) is not None]
         pts = [(r["wall"], r[PRIMARY_ERROR]) for r in ok]
-        labels = [f"{CONFIGS[r['config']]['label']} CFL {r['cfl']:g}" for r in ok]
+        labels = [f"{CONFIGS[r['config']]['label']} " + (f"n {r['n']} " if len(ns) > 1 else "")
+                  + f"CFL {r['cfl']:g}" for r in ok]
         picks = budget_picks(pts, labels)
         if picks:
             out.append("Fastest run for an L1(rho) budget (Pareto front, fastest first):\n")
@@ -491,17 +494,21 @@ def plot_pareto(by_problem: Dict[str, List[dict]], out: Path) -> None:
         for ax, p in zip(axes[0], probs):
             rows = by_problem[p]
             g = group_curves(rows)
-            allpts, alllab = [], []
+            allpts = []
+            multi_n = len({r["n"] for r in rows}) > 1
             for c in CONFIGS:
                 if c not in g:
                     continue
                 mk, col = MARKERS[c]
-                xs = [r["wall"] for r in g[c]]
-                ys = [r[PRIMARY_ERROR] for r in g[c]]
-                ax.plot(xs, ys, "-", marker=mk, color=col, ms=6, lw=1.1,
-                        label=CONFIGS[c]["label"])
+                for k, n in enumerate(sorted({r["n"] for r in g[c]})):
+                    sel = [r for r in g[c] if r["n"] == n]
+                    ax.plot([r["wall"] for r in sel], [r[PRIMARY_ERROR] for r in sel],
+                            "-" if k == 0 else "--", marker=mk, color=col, ms=6, lw=1.1,
+                            mfc=col if k == 0 else "none",
+                            label=CONFIGS[c]["label"] + (f" n={n}" if multi_n else ""))
                 for r in g[c]:
-                    ax.annotate(f"{r['cfl']:g}", (r["wall"], r[PRIMARY_ERROR]),
+                    tag = (f"{r['n']}/" if multi_n else "") + f"{r['cfl']:g}"
+                    ax.annotate(tag, (r["wall"], r[PRIMARY_ERROR]),
                                 textcoords="offset points", xytext=(4, 3), fontsize=7,
                                 color=col)
                     allpts.append((r["wall"], r[PRIMARY_ERROR]))
@@ -517,14 +524,15 @@ def plot_pareto(by_problem: Dict[str, List[dict]], out: Path) -> None:
                     ax.axvline(r["wall"], color=MARKERS.get(r["config"], ("x", "0.5"))[1],
                                ls=":", lw=0.8)
             _log_axes(ax)
-            n = rows[0]["n"]
-            ax.set_title(f"{PROBLEMS[p]['label']}, n = {n}")
+            ns = ", ".join(str(n) for n in sorted({r["n"] for r in rows}))
+            ax.set_title(f"{PROBLEMS[p]['label']}, n = {ns}")
             ax.set_xlabel(f"wall time [s] ({rows[0]['ranks']} ranks)")
             ax.set_ylabel(r"L1($\rho$)" + (" / $\\rho_L$" if PROBLEMS[p]["kind"] == "sod"
                                            else r" / $\rho_0$ (r < R$_s$)"))
         axes[0][0].legend(loc="best", fontsize=8)
+        multi = any(len({r["n"] for r in by_problem[p]}) > 1 for p in probs)
         fig.suptitle("gadfly speed/accuracy trade: L1 density error against wall time "
-                     "(labels: CourantFac)", fontsize=11)
+                     f"(labels: {'n/' if multi else ''}CourantFac)", fontsize=11)
         fig.tight_layout()
         out.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(out)
@@ -736,6 +744,13 @@ def do_run(problem: str, n: int, config: str, cfl: float, ranks: int, exe_info: 
     return rec
 
 
+def needs_run(rec: Optional[dict], retry_failed: bool) -> bool:
+    """Whether a cached record (None: none) must be run (again)."""
+    if rec is None or rec.get("status") == "exe-changed":
+        return True
+    return rec.get("status") != "ok" and retry_failed
+
+
 def load_cache(cache: Path) -> List[dict]:
     out = []
     for f in sorted((cache / "runs").glob("*.json")):
@@ -777,9 +792,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--configs", nargs="+", choices=list(CONFIGS), default=list(CONFIGS))
     p.add_argument("--cfl", nargs="+", type=float, default=list(DEFAULT_CFL),
                    help="CourantFac values (default 0.05 0.1 0.2)")
-    p.add_argument("--sod-n", type=int, default=16,
+    p.add_argument("--sod-n", type=int, nargs="+", default=[16],
                    help="Sod: particles across the dense side (default 16: 18,432 particles)")
-    p.add_argument("--sedov-n", type=int, default=24,
+    p.add_argument("--sedov-n", type=int, nargs="+", default=[24],
                    help="Sedov: particles per side (default 24: 13,824 particles)")
     p.add_argument("--ranks", type=int, default=2, help="MPI ranks (default 2)")
     p.add_argument("--build-root", type=Path, default=ROOT / "build",
@@ -829,23 +844,22 @@ def main(argv=None) -> int:
         done = {Path(r["_file"]).stem: r for r in records}
         todo = []
         for p in a.problems:
-            for c in a.configs:
-                info = current[c]
-                if info["problems"]:
-                    continue
-                for cfl in a.cfl:
-                    key = run_key(p, size[p], c, cfl, a.ranks, info["git"], info["sha256"])
-                    r = done.get(key)
-                    if r and (r.get("status") == "ok" or not (a.retry_failed or
-                                                              r.get("status") == "exe-changed")):
+            for n in size[p]:
+                for c in a.configs:
+                    info = current[c]
+                    if info["problems"]:
                         continue
-                    todo.append((p, c, cfl, key))
+                    for cfl in a.cfl:
+                        key = run_key(p, n, c, cfl, a.ranks, info["git"], info["sha256"])
+                        if not needs_run(done.get(key), a.retry_failed):
+                            continue
+                        todo.append((p, n, c, cfl))
         # Cheapest first (M4 before C6, large CFL first) so an interrupted study has the
         # most configurations on every problem; the cache makes the order irrelevant.
         prio = {c: i for i, c in enumerate(RUN_ORDER)}
-        todo.sort(key=lambda q: (prio.get(q[1], 99), -q[2], a.problems.index(q[0])))
+        todo.sort(key=lambda q: (q[1], prio.get(q[2], 99), -q[3], a.problems.index(q[0])))
         print(f"# {len(todo)} runs to do ({len(done)} cached); load: {uptime()}", flush=True)
-        for k, (p, c, cfl, key) in enumerate(todo, 1):
+        for k, (p, n, c, cfl) in enumerate(todo, 1):
             # The executables may be rebuilt during a long study: probe again, and skip
             # a case the new build already has in the cache.
             info = probe_executable(a.build_root, c)
@@ -854,22 +868,24 @@ def main(argv=None) -> int:
                       flush=True)
                 continue
             current[c] = info
-            key = run_key(p, size[p], c, cfl, a.ranks, info["git"], info["sha256"])
-            if (cache / "runs" / f"{key}.json").exists() and not a.retry_failed:
+            key = run_key(p, n, c, cfl, a.ranks, info["git"], info["sha256"])
+            f = cache / "runs" / f"{key}.json"
+            if f.exists() and not needs_run(json.loads(f.read_text()), a.retry_failed):
                 continue
-            ics = make_ics(p, size[p], cache / "ics")
-            rec = do_run(p, size[p], c, cfl, a.ranks, current[c], cache / "work", ics, mpirun,
+            ics = make_ics(p, n, cache / "ics")
+            rec = do_run(p, n, c, cfl, a.ranks, current[c], cache / "work", ics, mpirun,
                          a.nice, a.timeout, a.keep_snapshots)
             tmp = cache / "runs" / f".{key}.tmp"
             tmp.write_text(json.dumps(rec, indent=1, sort_keys=True))
             os.replace(tmp, cache / "runs" / f"{key}.json")
             n_new += 1
-            print(f"# [{k}/{len(todo)}] {p} {c} CFL {cfl:g}: {rec['status']}, "
+            print(f"# [{k}/{len(todo)}] {p} n {n} {c} CFL {cfl:g}: {rec['status']}, "
                   f"wall {rec['wall']:.1f} s, steps {rec.get('steps')}, "
                   f"L1(rho) {fmt(rec.get(PRIMARY_ERROR), '.4f')}, "
                   f"load {rec['load_before'][0]:.2f}", flush=True)
     records = load_cache(cache)
-    by_problem = {p: select(records, p, size[p], a.configs, a.cfl, a.ranks, current)
+    by_problem = {p: [r for n in size[p]
+                      for r in select(records, p, n, a.configs, a.cfl, a.ranks, current)]
                   for p in a.problems}
     md = report(by_problem)
     stale = sorted({(r["config"], r["problem"]) for rows in by_problem.values() for r in rows

@@ -173,7 +173,7 @@ def test_markdown_and_report():
     rows = _rows()
     md = T.markdown_table(rows, "sod")
     lines = md.splitlines()
-    assert lines[0].startswith("| configuration | CFL |")
+    assert lines[0].startswith("| configuration | n | CFL |")
     assert len(lines) == 2 + len(rows)
     assert "MFM-C6/295 HLLC (failed)" in md
     assert "2.5" in lines[2]  # mean load of before/after
@@ -192,6 +192,30 @@ def test_select_prefers_current_build():
     assert rows[0]["sha256"] == "new" and not rows[0]["stale"]
     rows = T.select(recs, "sedov", 24, ["mfm-hll"], [0.1], 2, {"mfm-hll": {"sha256": "x"}})
     assert rows[0]["sha256"] == "old" and rows[0]["stale"]
+
+
+def test_needs_run():
+    assert T.needs_run(None, False)
+    assert T.needs_run({"status": "exe-changed"}, False)
+    assert not T.needs_run({"status": "ok"}, True)
+    assert not T.needs_run({"status": "failed"}, False)
+    assert T.needs_run({"status": "failed"}, True)
+
+
+def test_two_resolutions_give_an_interpolated_ratio():
+    # Errors flat in CFL at one n (the usual case): only a second n gives equal errors.
+    rows = []
+    for c, t16, e16, t24, e24 in (("sph-c6", 100.0, 0.020, 400.0, 0.012),
+                                  ("mfm-hllc", 30.0, 0.040, 150.0, 0.016)):
+        for n, t, e in ((16, t16, e16), (24, t24, e24)):
+            rows.append({"config": c, "n": n, "cfl": 0.2, "status": "ok", "wall": t,
+                         "l1_density": e, "us": 1.0})
+    h = T.headline(rows)
+    assert h["method"] == "interpolated"
+    assert 0.016 <= h["error"] <= 0.020
+    assert h["ratio"] == pytest.approx(h["t_slow"] / h["t_fast"])
+    text = T.report({"sod-m1.5": [dict(r, ranks=2) for r in rows]})
+    assert "n = 16, 24" in text and "n 24 CFL 0.2" in text
 
 
 def test_quick_matrix_is_small():
