@@ -98,6 +98,8 @@ QUICK = {"problems": ["sod-m1.5", "sedov"], "configs": ["sph-m4", "mfm-hllc"], "
 
 #: the error plotted and used for the Pareto front, the budgets and the headline
 PRIMARY_ERROR = "l1_density"
+#: relative error difference below which the budget table takes two runs as equally accurate
+BUDGET_TOL = 0.02
 
 PROGRESS = re.compile(
     r"^Step\s+(?P<step>\d+)\s+t=(?P<t>\S+)\s+dt=(?P<dt>\S+)\s+active=(?P<active>\d+)"
@@ -213,11 +215,13 @@ def sod_particles(n: int) -> int:
 # Pure functions: analysis
 # ----------------------------------------------------------------------------------------
 
-def pareto_front(points: Sequence[Tuple[float, float]]) -> List[int]:
+def pareto_front(points: Sequence[Tuple[float, float]], rel_tol: float = 0.0) -> List[int]:
     """Indices of the non-dominated points of (time, error) (both minimised), by time.
 
     A point is dominated if another one is no slower and no less accurate and strictly
-    better in one of the two.  Points with a non-finite or non-positive value are skipped.
+    better in one of the two.  With ``rel_tol`` > 0 a slower point joins the front only if
+    its error is below (1 - rel_tol) times the best error of the faster points (errors that
+    differ by less are taken as equal).  Non-finite or non-positive values are skipped.
     """
     ok = [i for i, (t, e) in enumerate(points)
           if t is not None and e is not None and math.isfinite(t) and math.isfinite(e)
@@ -225,7 +229,7 @@ def pareto_front(points: Sequence[Tuple[float, float]]) -> List[int]:
     order = sorted(ok, key=lambda i: (points[i][0], points[i][1]))
     front, best = [], math.inf
     for i in order:
-        if points[i][1] < best:
+        if points[i][1] < best * (1.0 - rel_tol):
             front.append(i)
             best = points[i][1]
     return front
@@ -285,11 +289,13 @@ def equal_error_ratio(slow: Sequence[Tuple[float, float]],
             "err_fast": ef, "ratio": ts / tf, "error_ratio": es / ef}
 
 
-def budget_picks(points: Sequence[Tuple[float, float]], labels: Sequence[str]) -> List[dict]:
+def budget_picks(points: Sequence[Tuple[float, float]], labels: Sequence[str],
+                 rel_tol: float = 0.0) -> List[dict]:
     """The fastest run for each error budget: walking the Pareto front from the fastest
-    (least accurate) point, point k is the pick for budgets ``err_k <= budget < err_{k-1}``.
+    (least accurate) point, point k is the pick for budgets ``err_k <= budget < err_{k-1}``
+    (``rel_tol``: see :func:`pareto_front`).
     """
-    front = pareto_front(points)
+    front = pareto_front(points, rel_tol)
     out = []
     prev = math.inf
     for i in front:
@@ -312,8 +318,10 @@ def group_curves(rows: Sequence[dict], key: str = PRIMARY_ERROR) -> Dict[str, Li
     return out
 
 
-def curve(rows: Sequence[dict], key: str = PRIMARY_ERROR) -> List[Tuple[float, float]]:
-    return [(r["wall"], r[key]) for r in rows]
+def curve(rows: Sequence[dict], key: str = PRIMARY_ERROR,
+          time_key: str = "wall") -> List[Tuple[float, float]]:
+    """(time, error) points; time_key "wall" or "cpu_s" (CPU seconds of all ranks)."""
+    return [(r[time_key], r[key]) for r in rows if r.get(time_key)]
 
 
 def mean(xs: Iterable[float]) -> Optional[float]:
@@ -327,6 +335,9 @@ def headline(rows: Sequence[dict], slow: str = "sph-c6", fast: str = "mfm-hllc")
     out = {"slow": slow, "fast": fast}
     if slow in g and fast in g:
         out.update(equal_error_ratio(curve(g[slow]), curve(g[fast])))
+        # The same with CPU seconds, less sensitive to the load of a shared machine.
+        out["cpu"] = equal_error_ratio(curve(g[slow], time_key="cpu_s"),
+                                       curve(g[fast], time_key="cpu_s"))
         # Equal CFL comparison, for reference (errors differ there).
         pairs = [(a, b) for a in g[slow] for b in g[fast]
                  if a["cfl"] == b["cfl"] and a["n"] == b["n"]]
@@ -435,9 +446,10 @@ def report(by_problem: Dict[str, List[dict]]) -> str:
         pts = [(r["wall"], r[PRIMARY_ERROR]) for r in ok]
         labels = [f"{CONFIGS[r['config']]['label']} " + (f"n {r['n']} " if len(ns) > 1 else "")
                   + f"CFL {r['cfl']:g}" for r in ok]
-        picks = budget_picks(pts, labels)
+        picks = budget_picks(pts, labels, BUDGET_TOL)
         if picks:
-            out.append("Fastest run for an L1(rho) budget (Pareto front, fastest first):\n")
+            out.append("Fastest run for an L1(rho) budget (Pareto front, fastest first; "
+                       f"errors within {100 * BUDGET_TOL:g} % taken as equal):\n")
             out.append("| L1(rho) budget | pick | wall s | L1(rho) |")
             out.append("|---|---|---|---|")
             for k in picks:
@@ -447,6 +459,9 @@ def report(by_problem: Dict[str, List[dict]]) -> str:
             out.append("")
         h = headline(rows)
         out.append(f"* SPH-C6/295 : MFM-M4/32 HLLC time at equal L1(rho): {describe_ratio(h)}")
+        if h.get("cpu", {}).get("ratio") is not None:
+            out.append(f"* the same in CPU seconds: {h['cpu']['ratio']:.2f}x "
+                       f"({h['cpu']['method']})")
         if h.get("equal_cfl"):
             out.append("* at equal CFL: " + "; ".join(
                 f"CFL {q['cfl']:g}: time {q['time_ratio']:.2f}x, error {q['error_ratio']:.2f}x"
@@ -809,6 +824,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--report-only", action="store_true",
                    help="run nothing: tables and plots from the cache")
     p.add_argument("--retry-failed", action="store_true", help="run failed cases again")
+    p.add_argument("--no-rerun", nargs="+", choices=list(CONFIGS), default=[],
+                   metavar="CONFIG", help="configurations whose cached results from an "
+                   "earlier build are kept (not rerun when the executable changed)")
     p.add_argument("--quick", action="store_true",
                    help="tiny matrix (sod-m1.5 n 8, sedov n 12; sph-m4, mfm-hllc; CFL 0.2; "
                         "1 rank) for a smoke test")
@@ -853,6 +871,11 @@ def main(argv=None) -> int:
                         key = run_key(p, n, c, cfl, a.ranks, info["git"], info["sha256"])
                         if not needs_run(done.get(key), a.retry_failed):
                             continue
+                        if c in a.no_rerun and any(
+                                r["problem"] == p and r["n"] == n and r["config"] == c
+                                and abs(r["cfl"] - cfl) < 1e-12 and r["ranks"] == a.ranks
+                                and r.get("status") == "ok" for r in records):
+                            continue  # keep the result of an earlier build
                         todo.append((p, n, c, cfl))
         # Cheapest first (M4 before C6, large CFL first) so an interrupted study has the
         # most configurations on every problem; the cache makes the order irrelevant.

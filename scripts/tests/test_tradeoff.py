@@ -107,6 +107,9 @@ def test_pareto_front():
     assert T.pareto_front([]) == []
     # ties: the faster of two equal errors only
     assert T.pareto_front([(2, 0.1), (1, 0.1)]) == [1]
+    # tolerance: 1 % better is not better
+    assert T.pareto_front([(1, 0.100), (2, 0.099), (3, 0.05)], rel_tol=0.02) == [0, 2]
+    assert T.pareto_front([(1, 0.100), (2, 0.099), (3, 0.05)]) == [0, 1, 2]
 
 
 def test_time_at_error_loglog():
