@@ -359,6 +359,8 @@ def pair_ratios(rows: Sequence[dict], a: str, b: str) -> List[dict]:
         for rb in g.get(b, []):
             if ra["cfl"] == rb["cfl"] and ra["n"] == rb["n"]:
                 out.append({"cfl": ra["cfl"], "n": ra["n"], "wall": ra["wall"] / rb["wall"],
+                            "cpu": (ra["cpu_s"] / rb["cpu_s"]) if ra.get("cpu_s")
+                            and rb.get("cpu_s") else None,
                             "us": ra["us"] / rb["us"],
                             "error": ra[PRIMARY_ERROR] / rb[PRIMARY_ERROR]})
     return out
@@ -474,8 +476,9 @@ def report(by_problem: Dict[str, List[dict]]) -> str:
         if hx:
             out.append("* HLL / exact: " + "; ".join(
                 f"CFL {q['cfl']:g}: wall {q['wall']:.3f}, us/upd {q['us']:.3f}, "
-                f"L1(rho) {q['error']:.3f}" for q in hx)
-                + f" (mean wall ratio {mean(q['wall'] for q in hx):.3f})")
+                f"CPU {fmt(q.get('cpu'), '.3f')}, L1(rho) {q['error']:.3f}" for q in hx)
+                + f" (mean ratios: wall {mean(q['wall'] for q in hx):.3f}, "
+                f"CPU {fmt(mean(q.get('cpu') for q in hx), '.3f')})")
         out.append("")
     return "\n".join(out)
 
@@ -824,6 +827,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--report-only", action="store_true",
                    help="run nothing: tables and plots from the cache")
     p.add_argument("--retry-failed", action="store_true", help="run failed cases again")
+    p.add_argument("--force", action="store_true",
+                   help="run the selected cases again even if cached (e.g. in a quiet moment); "
+                        "the old records go to <cache>/superseded/")
     p.add_argument("--no-rerun", nargs="+", choices=list(CONFIGS), default=[],
                    metavar="CONFIG", help="configurations whose cached results from an "
                    "earlier build are kept (not rerun when the executable changed)")
@@ -869,9 +875,9 @@ def main(argv=None) -> int:
                         continue
                     for cfl in a.cfl:
                         key = run_key(p, n, c, cfl, a.ranks, info["git"], info["sha256"])
-                        if not needs_run(done.get(key), a.retry_failed):
+                        if not a.force and not needs_run(done.get(key), a.retry_failed):
                             continue
-                        if c in a.no_rerun and any(
+                        if not a.force and c in a.no_rerun and any(
                                 r["problem"] == p and r["n"] == n and r["config"] == c
                                 and abs(r["cfl"] - cfl) < 1e-12 and r["ranks"] == a.ranks
                                 and r.get("status") == "ok" for r in records):
@@ -893,11 +899,17 @@ def main(argv=None) -> int:
             current[c] = info
             key = run_key(p, n, c, cfl, a.ranks, info["git"], info["sha256"])
             f = cache / "runs" / f"{key}.json"
-            if f.exists() and not needs_run(json.loads(f.read_text()), a.retry_failed):
+            if f.exists() and not a.force and not needs_run(json.loads(f.read_text()),
+                                                             a.retry_failed):
                 continue
             ics = make_ics(p, n, cache / "ics")
             rec = do_run(p, n, c, cfl, a.ranks, current[c], cache / "work", ics, mpirun,
                          a.nice, a.timeout, a.keep_snapshots)
+            if f.exists():  # --force: keep the superseded record
+                (cache / "superseded").mkdir(exist_ok=True)
+                old = json.loads(f.read_text())
+                os.replace(f, cache / "superseded" /
+                           f"{key}.{old.get('finished', 'x').replace(':', '')}.json")
             tmp = cache / "runs" / f".{key}.tmp"
             tmp.write_text(json.dumps(rec, indent=1, sort_keys=True))
             os.replace(tmp, cache / "runs" / f"{key}.json")
