@@ -252,24 +252,29 @@ def time_at_error(points: Sequence[Tuple[float, float]], err: float) -> Optional
             f = (le - a) / (b - a)
             return math.exp(math.log(t0) + f * (math.log(t1) - math.log(t0)))
     for t, e in pts:
-        if e == err:
+        if abs(e - err) <= 1e-12 * err:
             return t
     return None
 
 
 def equal_error_ratio(slow: Sequence[Tuple[float, float]],
-                      fast: Sequence[Tuple[float, float]]) -> dict:
+                      fast: Sequence[Tuple[float, float]], rel_tol: float = 0.0) -> dict:
     """Speed ratio time(slow) / time(fast) at equal error.
 
-    If the error ranges of the two curves overlap, both are interpolated in log-log
+    Each configuration's error-vs-time curve is its own Pareto front (:func:`pareto_front`
+    with ``rel_tol``: a slower run that is not more accurate is no part of it).  If the
+    error ranges of the two curves overlap, both are interpolated in log-log
     (:func:`time_at_error`) at the geometric middle of the overlap ("interpolated").
-    Otherwise the pair of points (one of each) with the closest errors is compared
-    ("nearest points"), and their error ratio is reported with it.
+    Otherwise the pair of front points (one of each) with the closest errors is compared
+    ("nearest points"), and their error ratio is reported with it.  When the error does not
+    depend on the CFL number, each front is the configuration's fastest run.
     """
     s = [(t, e) for t, e in slow if t > 0 and e > 0]
     f = [(t, e) for t, e in fast if t > 0 and e > 0]
     if not s or not f:
         return {"method": "none", "ratio": None}
+    s = [s[i] for i in pareto_front(s, rel_tol)]
+    f = [f[i] for i in pareto_front(f, rel_tol)]
     lo = max(min(e for _, e in s), min(e for _, e in f))
     hi = min(max(e for _, e in s), max(e for _, e in f))
     if lo <= hi:
@@ -334,10 +339,10 @@ def headline(rows: Sequence[dict], slow: str = "sph-c6", fast: str = "mfm-hllc")
     g = group_curves(rows)
     out = {"slow": slow, "fast": fast}
     if slow in g and fast in g:
-        out.update(equal_error_ratio(curve(g[slow]), curve(g[fast])))
+        out.update(equal_error_ratio(curve(g[slow]), curve(g[fast]), BUDGET_TOL))
         # The same with CPU seconds, less sensitive to the load of a shared machine.
         out["cpu"] = equal_error_ratio(curve(g[slow], time_key="cpu_s"),
-                                       curve(g[fast], time_key="cpu_s"))
+                                       curve(g[fast], time_key="cpu_s"), BUDGET_TOL)
         # Equal CFL comparison, for reference (errors differ there).
         pairs = [(a, b) for a in g[slow] for b in g[fast]
                  if a["cfl"] == b["cfl"] and a["n"] == b["n"]]
@@ -425,7 +430,8 @@ def describe_ratio(h: dict) -> str:
     if h["method"] == "interpolated":
         return (f"{h['ratio']:.2f}x (interpolated in log-log at L1(rho) = {h['error']:.4g}: "
                 f"{h['t_slow']:.1f} s vs {h['t_fast']:.1f} s)")
-    return (f"{h['ratio']:.2f}x (nearest points: {h['t_slow']:.1f} s at L1(rho) "
+    return (f"{h['ratio']:.2f}x (nearest points of the two fronts: "
+            f"{h['t_slow']:.1f} s at L1(rho) "
             f"{h['err_slow']:.4g} vs {h['t_fast']:.1f} s at {h['err_fast']:.4g}; the error "
             f"ranges do not overlap, {CONFIGS[h['slow']]['label']} has "
             f"{h['error_ratio']:.2f}x the error of {CONFIGS[h['fast']]['label']})")

@@ -138,6 +138,18 @@ def test_equal_error_ratio_nearest():
     assert T.equal_error_ratio([], fast)["ratio"] is None
 
 
+def test_equal_error_ratio_flat_in_cfl_compares_fastest_runs():
+    # errors independent of CFL (noise below the tolerance): the fastest run of each
+    slow = [(100.0, 0.0200), (50.0, 0.0202), (25.0, 0.0201)]
+    fast = [(80.0, 0.0300), (40.0, 0.0299), (20.0, 0.0301)]
+    r = T.equal_error_ratio(slow, fast, rel_tol=0.02)
+    assert r["method"] == "nearest points"
+    assert (r["t_slow"], r["t_fast"]) == (25.0, 20.0)
+    # a single point inside the other curve's range is interpolated against it
+    r = T.equal_error_ratio([(30.0, 0.02)], [(10.0, 0.04), (40.0, 0.01)])
+    assert r["method"] == "interpolated" and r["t_fast"] == pytest.approx(20.0)
+
+
 def _rows(problem="sod-m1.5"):
     rows = []
     for c, base_t, err in (("sph-c6", 100.0, 0.02), ("mfm-hllc", 50.0, 0.02),
