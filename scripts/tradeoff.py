@@ -472,7 +472,8 @@ def report(by_problem: Dict[str, List[dict]]) -> str:
                        f"({h['cpu']['method']})")
         if h.get("equal_cfl"):
             out.append("* at equal CFL: " + "; ".join(
-                f"CFL {q['cfl']:g}: time {q['time_ratio']:.2f}x, error {q['error_ratio']:.2f}x"
+                (f"n {q['n']} " if len(ns) > 1 else "")
+                + f"CFL {q['cfl']:g}: time {q['time_ratio']:.2f}x, error {q['error_ratio']:.2f}x"
                 for q in h["equal_cfl"]))
         out.append(f"* us/upd/core (mean over CFL): SPH-C6/295 {fmt(h.get('us_sph-c6'), '.1f')}"
                    f", MFM-M4/32 HLLC {fmt(h.get('us_mfm-hllc'), '.1f')}; CPU us/upd: "
@@ -481,7 +482,7 @@ def report(by_problem: Dict[str, List[dict]]) -> str:
         hx = pair_ratios(rows, "mfm-hll", "mfm-exact")
         if hx:
             out.append("* HLL / exact: " + "; ".join(
-                f"CFL {q['cfl']:g}: wall {q['wall']:.3f}, us/upd {q['us']:.3f}, "
+                (f"n {q['n']} " if len(ns) > 1 else "") + f"CFL {q['cfl']:g}: wall {q['wall']:.3f}, us/upd {q['us']:.3f}, "
                 f"CPU {fmt(q.get('cpu'), '.3f')}, L1(rho) {q['error']:.3f}" for q in hx)
                 + f" (mean ratios: wall {mean(q['wall'] for q in hx):.3f}, "
                 f"CPU {fmt(mean(q.get('cpu') for q in hx), '.3f')})")
