@@ -437,9 +437,29 @@ def describe_ratio(h: dict) -> str:
             f"{h['error_ratio']:.2f}x the error of {CONFIGS[h['fast']]['label']})")
 
 
+def cost_summary(by_problem: Dict[str, List[dict]]) -> str:
+    """Markdown table: per configuration and problem the mean over the CFL values (smallest
+    n of each problem) of us/upd/core (wall) and CPU us/upd, and the steps at CFL 0.2."""
+    probs = [p for p, rows in by_problem.items() if rows]
+    head = "| configuration | " + " | ".join(
+        f"{PROBLEMS[p]['label']}: us/upd/core, CPU us/upd" for p in probs) + " |"
+    lines = [head, "|---|" + "---|" * len(probs)]
+    for c in CONFIGS:
+        cells = []
+        for p in probs:
+            n0 = min(r["n"] for r in by_problem[p])
+            g = [r for r in group_curves(by_problem[p]).get(c, []) if r["n"] == n0]
+            cells.append(f"{fmt(mean(r['us'] for r in g), '.1f')}, "
+                         f"{fmt(mean(r.get('us_cpu') for r in g), '.1f')}" if g else "-")
+        if any(x != "-" for x in cells):
+            lines.append(f"| {CONFIGS[c]['label']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def report(by_problem: Dict[str, List[dict]]) -> str:
     """The whole markdown report: tables, budgets, headline, HLL vs exact."""
-    out = []
+    out = ["Cost per particle update (mean over the CFL values, smallest n of each problem):\n",
+           cost_summary(by_problem), ""]
     for p, rows in by_problem.items():
         if not rows:
             continue
