@@ -351,8 +351,9 @@ def headline(rows: Sequence[dict], slow: str = "sph-c6", fast: str = "mfm-hllc")
                             for a, b in pairs]
     for c in (slow, fast):
         if c in g:
-            out[f"us_{c}"] = mean(r["us"] for r in g[c])
-            out[f"us_cpu_{c}"] = mean(r.get("us_cpu") for r in g[c])
+            n0 = min(r["n"] for r in g[c])
+            out[f"us_{c}"] = mean(r["us"] for r in g[c] if r["n"] == n0)
+            out[f"us_cpu_{c}"] = mean(r.get("us_cpu") for r in g[c] if r["n"] == n0)
     return out
 
 
@@ -385,14 +386,16 @@ def fmt(x, spec: str = ".3g", none: str = "-") -> str:
     return format(x, spec)
 
 
-SOD_COLS = [("config", "configuration", None), ("n", "n", "d"), ("cfl", "CFL", "g"), ("steps", "steps", "d"),
+SOD_COLS = [("config", "configuration", None), ("n", "n", "d"), ("cfl", "CFL", "g"),
+            ("steps", "steps", "d"),
             ("updates", "updates", ","), ("wall", "wall s", ".1f"), ("us", "us/upd/core", ".1f"),
             ("us_hydro", "hydro us/upd/core", ".1f"), ("us_cpu", "CPU us/upd", ".1f"),
             ("l1_density", "L1 rho", ".4f"),
             ("l1_velocity", "L1 v", ".4f"), ("l1_pressure", "L1 P", ".4f"),
             ("shock_offset", "shock dx", ".4f"), ("max_dE", "max dE/E", ".1e"),
             ("final_dE", "end dE/E", ".1e"), ("load", "load", ".1f")]
-SEDOV_COLS = [("config", "configuration", None), ("n", "n", "d"), ("cfl", "CFL", "g"), ("steps", "steps", "d"),
+SEDOV_COLS = [("config", "configuration", None), ("n", "n", "d"), ("cfl", "CFL", "g"),
+              ("steps", "steps", "d"),
               ("updates", "updates", ","), ("wall", "wall s", ".1f"),
               ("us", "us/upd/core", ".1f"), ("us_hydro", "hydro us/upd/core", ".1f"),
               ("us_cpu", "CPU us/upd", ".1f"), ("l1_density", "L1 rho", ".4f"),
@@ -495,14 +498,16 @@ def report(by_problem: Dict[str, List[dict]]) -> str:
                 (f"n {q['n']} " if len(ns) > 1 else "")
                 + f"CFL {q['cfl']:g}: time {q['time_ratio']:.2f}x, error {q['error_ratio']:.2f}x"
                 for q in h["equal_cfl"]))
-        out.append(f"* us/upd/core (mean over CFL): SPH-C6/295 {fmt(h.get('us_sph-c6'), '.1f')}"
+        out.append("* us/upd/core (mean over CFL, smallest n): SPH-C6/295 "
+                   f"{fmt(h.get('us_sph-c6'), '.1f')}"
                    f", MFM-M4/32 HLLC {fmt(h.get('us_mfm-hllc'), '.1f')}; CPU us/upd: "
                    f"{fmt(h.get('us_cpu_sph-c6'), '.1f')}, "
                    f"{fmt(h.get('us_cpu_mfm-hllc'), '.1f')}")
         hx = pair_ratios(rows, "mfm-hll", "mfm-exact")
         if hx:
             out.append("* HLL / exact: " + "; ".join(
-                (f"n {q['n']} " if len(ns) > 1 else "") + f"CFL {q['cfl']:g}: wall {q['wall']:.3f}, us/upd {q['us']:.3f}, "
+                (f"n {q['n']} " if len(ns) > 1 else "")
+                + f"CFL {q['cfl']:g}: wall {q['wall']:.3f}, us/upd {q['us']:.3f}, "
                 f"CPU {fmt(q.get('cpu'), '.3f')}, L1(rho) {q['error']:.3f}" for q in hx)
                 + f" (mean ratios: wall {mean(q['wall'] for q in hx):.3f}, "
                 f"CPU {fmt(mean(q.get('cpu') for q in hx), '.3f')})")
@@ -530,40 +535,54 @@ def _log_axes(ax) -> None:
 
 
 def plot_pareto(by_problem: Dict[str, List[dict]], out: Path) -> None:
+    """One panel per problem: L1(rho) against wall time, log-log; one marker and colour per
+    configuration, a solid line through the CFL values at the first n (open markers and
+    dashed lines at further n, a dotted line joining a configuration's resolutions at its
+    largest CFL), labels n/CFL, and the Pareto front of all runs (2 % tolerance) as a
+    black staircase."""
     from gadfly_py.plot import STYLE, plt
     probs = [p for p, rows in by_problem.items() if any(r.get("status") == "ok" for r in rows)]
     if not probs:
         return
+    multi = any(len({r["n"] for r in by_problem[p]}) > 1 for p in probs)
     with plt.rc_context(STYLE):
-        fig, axes = plt.subplots(1, len(probs), figsize=(5.2 * len(probs), 4.6), squeeze=False)
+        fig, axes = plt.subplots(1, len(probs), figsize=(5.4 * len(probs), 5.0), squeeze=False)
+        handles = {}
         for ax, p in zip(axes[0], probs):
             rows = by_problem[p]
             g = group_curves(rows)
             allpts = []
-            multi_n = len({r["n"] for r in rows}) > 1
             for c in CONFIGS:
                 if c not in g:
                     continue
                 mk, col = MARKERS[c]
-                for k, n in enumerate(sorted({r["n"] for r in g[c]})):
+                ns = sorted({r["n"] for r in g[c]})
+                for k, n in enumerate(ns):
                     sel = [r for r in g[c] if r["n"] == n]
-                    ax.plot([r["wall"] for r in sel], [r[PRIMARY_ERROR] for r in sel],
-                            "-" if k == 0 else "--", marker=mk, color=col, ms=6, lw=1.1,
-                            mfc=col if k == 0 else "none",
-                            label=CONFIGS[c]["label"] + (f" n={n}" if multi_n else ""))
+                    (h,) = ax.plot([r["wall"] for r in sel], [r[PRIMARY_ERROR] for r in sel],
+                                   "-" if k == 0 else "--", marker=mk, color=col, ms=6, lw=1.1,
+                                   mfc=col if k == 0 else "none")
+                    if k == 0:
+                        handles.setdefault(CONFIGS[c]["label"], h)
+                if len(ns) > 1:  # the resolution curve at the largest CFL
+                    top = max(r["cfl"] for r in g[c])
+                    sel = sorted((r for r in g[c] if r["cfl"] == top), key=lambda r: r["n"])
+                    ax.plot([r["wall"] for r in sel], [r[PRIMARY_ERROR] for r in sel], ":",
+                            color=col, lw=1.0)
                 for r in g[c]:
-                    tag = (f"{r['n']}/" if multi_n else "") + f"{r['cfl']:g}"
+                    tag = (f"{r['n']}/" if multi else "") + f"{r['cfl']:g}"
                     ax.annotate(tag, (r["wall"], r[PRIMARY_ERROR]),
                                 textcoords="offset points", xytext=(4, 3), fontsize=7,
                                 color=col)
                     allpts.append((r["wall"], r[PRIMARY_ERROR]))
-            front = pareto_front(allpts)
+            front = pareto_front(allpts, BUDGET_TOL)
             if front:
                 fx = [allpts[i][0] for i in front]
                 fy = [allpts[i][1] for i in front]
                 # Staircase: the best error reachable within a given time.
-                ax.step(fx + [fx[-1] * 1.6], fy + [fy[-1]], where="post", color="k", lw=1.0,
-                        ls="--", alpha=0.7, label="Pareto front", zorder=0)
+                (h,) = ax.step(fx + [fx[-1] * 1.6], fy + [fy[-1]], where="post", color="k",
+                               lw=1.0, ls="--", alpha=0.7, label="Pareto front", zorder=0)
+                handles.setdefault("Pareto front", h)
             for r in rows:
                 if r.get("status") != "ok" and r.get("wall"):
                     ax.axvline(r["wall"], color=MARKERS.get(r["config"], ("x", "0.5"))[1],
@@ -574,11 +593,17 @@ def plot_pareto(by_problem: Dict[str, List[dict]], out: Path) -> None:
             ax.set_xlabel(f"wall time [s] ({rows[0]['ranks']} ranks)")
             ax.set_ylabel(r"L1($\rho$)" + (" / $\\rho_L$" if PROBLEMS[p]["kind"] == "sod"
                                            else r" / $\rho_0$ (r < R$_s$)"))
-        axes[0][0].legend(loc="best", fontsize=8)
-        multi = any(len({r["n"] for r in by_problem[p]}) > 1 for p in probs)
+        if multi:
+            from matplotlib.lines import Line2D
+            handles["further n (open marker)"] = Line2D([], [], color="0.3", marker="o",
+                                                        mfc="none", ls="--", lw=1.0)
+            handles["resolutions at the largest CFL"] = Line2D([], [], color="0.3", ls=":")
+        fig.legend(list(handles.values()), list(handles.keys()), loc="lower center",
+                   ncol=min(5, len(handles)), fontsize=8.5, frameon=False)
         fig.suptitle("gadfly speed/accuracy trade: L1 density error against wall time "
                      f"(labels: {'n/' if multi else ''}CourantFac)", fontsize=11)
-        fig.tight_layout()
+        nrow = (len(handles) + 4) // 5
+        fig.tight_layout(rect=(0, 0.045 * nrow + 0.02, 1, 1))
         out.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(out)
         plt.close(fig)
@@ -596,14 +621,20 @@ def plot_cost(by_problem: Dict[str, List[dict]], out: Path) -> None:
         w = 0.8 / max(1, len(probs))
         for k, p in enumerate(probs):
             g = group_curves(by_problem[p])
-            vals = [mean(r["us"] for r in g.get(c, [])) or 0.0 for c in cfgs]
+            n0 = min(r["n"] for r in by_problem[p])
+            vals = [mean(r["us"] for r in g.get(c, []) if r["n"] == n0) or 0.0 for c in cfgs]
             ax.bar([i + (k - (len(probs) - 1) / 2) * w for i in range(len(cfgs))], vals, w,
                    label=PROBLEMS[p]["label"])
         ax.set_xticks(range(len(cfgs)))
         ax.set_xticklabels([CONFIGS[c]["label"] for c in cfgs], rotation=20, ha="right")
         ax.set_yscale("log")
+        from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+        ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_formatter(NullFormatter())
         ax.set_ylabel("us per particle update per core")
-        ax.set_title("cost per particle update (wall x ranks / updates, mean over CFL)")
+        ax.set_title("cost per particle update (wall x ranks / updates, mean over CFL, "
+                     "smallest n of each problem)", fontsize=10)
         ax.legend(fontsize=8)
         fig.tight_layout()
         out.parent.mkdir(parents=True, exist_ok=True)
