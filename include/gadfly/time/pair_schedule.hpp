@@ -14,6 +14,8 @@
 #include <algorithm>
 
 #include "gadfly/core/types.hpp"
+#include "gadfly/particles/particle_store.hpp"
+#include "gadfly/time/timeline.hpp"
 
 namespace gadfly::time {
 
@@ -30,6 +32,17 @@ struct StepSchedule {
   /// evaluations at tick `wake` applies to the later ones only.
   IntTime end_known_at(IntTime t) const { return wake >= 0 && t > wake ? end : end_sched; }
 };
+
+/// The schedule of particle i as its columns hold it (shared by the SPH and MFM pair loops).
+inline StepSchedule schedule_of(const particles::ParticleStore& p, std::size_t i) {
+  StepSchedule s;
+  s.begin = p.ti_begin[i];
+  s.end_sched = step_end(p.ti_begin[i], p.time_bin[i]);
+  s.wake = p.ti_wake[i];
+  s.end = p.ti_end[i];
+  s.end_new = p.ti_end_new[i];
+  return s;
+}
 
 /// Weight of a pair evaluated at tick now, in units of half a tick: the impulse is
 /// F * weight2 * tick / 2, of which prepaid2 * tick / 2 lies beyond now.

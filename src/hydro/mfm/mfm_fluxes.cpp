@@ -23,16 +23,6 @@ namespace {
 constexpr int D = kDim;
 using Kernel = BuildKernel;
 
-time::StepSchedule schedule_of(const particles::ParticleStore& p, std::size_t i) {
-  time::StepSchedule s;
-  s.begin = p.ti_begin[i];
-  s.end_sched = time::step_end(p.ti_begin[i], p.time_bin[i]);
-  s.wake = p.ti_wake[i];
-  s.end = p.ti_end[i];
-  s.end_new = p.ti_end_new[i];
-  return s;
-}
-
 MfmSide side_of(const particles::ParticleStore& p, std::size_t i) {
   MfmSide s;
   s.pos = p.pos[i];
@@ -53,7 +43,7 @@ MfmSide side_of(const particles::ParticleStore& p, std::size_t i) {
   s.grad_p = p.grad_p[i];
   s.grad_vel = p.grad_vel[i];
   s.id = p.id[i];
-  s.sched = schedule_of(p, i);
+  s.sched = time::schedule_of(p, i);
   return s;
 }
 

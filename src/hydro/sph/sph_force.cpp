@@ -19,16 +19,6 @@ namespace {
 
 using Kernel = kernels::DefaultKernel<kDim>;
 
-time::StepSchedule schedule_of(const particles::ParticleStore& p, std::size_t i) {
-  time::StepSchedule s;
-  s.begin = p.ti_begin[i];
-  s.end_sched = time::step_end(p.ti_begin[i], p.time_bin[i]);
-  s.wake = p.ti_wake[i];
-  s.end = p.ti_end[i];
-  s.end_new = p.ti_end_new[i];
-  return s;
-}
-
 // What a pair needs of one side.
 struct Side {
   Vec3 pos, vel;
@@ -59,7 +49,7 @@ Side side_of(const particles::ParticleStore& p, std::size_t i, double gamma) {
   s.alpha = p.alpha[i];
   s.entropy = p.thermal_pred[i];
   s.id = p.id[i];
-  s.sched = schedule_of(p, i);
+  s.sched = time::schedule_of(p, i);
   s.dnorm = Kernel::kNorm / std::pow(s.radius, kDim + 1);
   s.rho_pow = std::pow(s.rho, 1 - gamma);
   s.p_rho2 = s.pressure / (s.rho * s.rho);
