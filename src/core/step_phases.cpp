@@ -50,13 +50,15 @@ void Simulation::close_segment() {
   // (the pairs paid their arrears then, and their first half-kicks now).
 }
 
-IntTime Simulation::find_next_sync_point() const { return earliest_step_end(false); }
+IntTime Simulation::find_next_sync_point() const {
+  return earliest_step_end(false);
+}
 
 IntTime Simulation::earliest_step_end(bool with_new_steps) const {
   IntTime next = time::kTimelineEnd;
   for (std::size_t i = 0; i < particles_.size(); ++i)
-    next = std::min(next, with_new_steps && is_active(i) ? particles_.ti_end_new[i]
-                                                         : particles_.ti_end[i]);
+    next = std::min(
+        next, with_new_steps && is_active(i) ? particles_.ti_end_new[i] : particles_.ti_end[i]);
   return comm_.min(static_cast<long long>(next));
 }
 
@@ -93,9 +95,9 @@ void Simulation::drift_to(IntTime ti) {
   const double gamma = sph_settings_.gamma;
   for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
     for (int d = 0; d < 3; ++d) particles_.vel_pred[i][d] += particles_.acc_hydro[i][d] * dt;
-    particles_.thermal_pred[i] = std::max(0.5 * particles_.thermal_pred[i],
-                                          particles_.thermal_pred[i] +
-                                              particles_.dthermal_dt[i] * dt);
+    particles_.thermal_pred[i] =
+        std::max(0.5 * particles_.thermal_pred[i],
+                 particles_.thermal_pred[i] + particles_.dthermal_dt[i] * dt);
     const double phi = std::clamp(particles_.div_v[i] * dt, -0.3, 0.3);
     particles_.rho[i] *= std::exp(-phi);
     particles_.hsml[i] = std::min(particles_.hsml[i] * std::exp(phi / kDim), h_cap);
@@ -144,18 +146,20 @@ void Simulation::compute_density() {
   timers_.add(kTreeBuild, st.tree_seconds);
   timers_.add(kDensity, st.loop_seconds);
   if (st.at_limit > 0)
-    log::warning("DENSITY: " + std::to_string(st.at_limit) + " particle(s) stopped at the "
+    log::warning("DENSITY: " + std::to_string(st.at_limit) +
+                 " particle(s) stopped at the "
                  "smoothing-length limit (MaxHsml or half the periodic box) with N != DesNumNgb");
   has_smoothing_lengths_ = true;
   log::ScopedTimer t(timers_, kHydro);
   if constexpr (kMfm) {
     if (!gas_initialised_) {
-      for (std::size_t i : active) particles_.thermal[i] = particles_.thermal_pred[i] = particles_.u[i];
+      for (std::size_t i : active)
+        particles_.thermal[i] = particles_.thermal_pred[i] = particles_.u[i];
       gas_initialised_ = true;
     }
     hydro::mfm::update_pressure(particles_, active, mfm_settings_.pair.gamma);
     const auto st = hydro::mfm::compute_gradients(comm_, box_, particles_, active, mfm_settings_,
-                                                     mfm_counters_);
+                                                  mfm_counters_);
     timers_.add(kTreeBuild, st.tree_seconds);
     for (std::size_t i = particles_.n_gas(); i < particles_.size(); ++i) particles_.cost[i] = 1;
     return;
@@ -163,8 +167,8 @@ void Simulation::compute_density() {
   if (!gas_initialised_) {
     hydro::sph::init_entropy(particles_, active, sph_settings_.gamma);
     for (std::size_t i : active)
-      particles_.alpha[i] = sph_settings_.viscosity_switch == 2 ? sph_settings_.alpha_min
-                                                                 : sph_settings_.alpha_visc;
+      particles_.alpha[i] =
+          sph_settings_.viscosity_switch == 2 ? sph_settings_.alpha_min : sph_settings_.alpha_visc;
     gas_initialised_ = true;
   } else {
     hydro::sph::update_pressure(particles_, active, sph_settings_.gamma);

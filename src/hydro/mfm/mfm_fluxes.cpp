@@ -160,10 +160,9 @@ MfmSettings read_mfm_settings(const params::ParameterSet& p) {
   return s;
 }
 
-MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box,
-                        particles::ParticleStore& p, const std::vector<std::size_t>& active,
-                        const MfmSettings& s, IntTime now, IntTime next_sync, double tick,
-                        MfmCounters& counters) {
+MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
+                        const std::vector<std::size_t>& active, const MfmSettings& s, IntTime now,
+                        IntTime next_sync, double tick, MfmCounters& counters) {
   MfmStats stats;
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n_gas = p.n_gas();
@@ -290,35 +289,54 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box,
       std::snprintf(buf, sizeof buf,
                     "\n  IDs %llu-%llu at (%.6g, %.6g, %.6g): rho %.6g | %.6g, P %.6g | %.6g",
                     static_cast<unsigned long long>(all[k].id_i),
-                    static_cast<unsigned long long>(all[k].id_j), all[k].pos_i[0],
-                    all[k].pos_i[1], all[k].pos_i[2], all[k].rho_i, all[k].rho_j, all[k].P_i,
-                    all[k].P_j);
+                    static_cast<unsigned long long>(all[k].id_j), all[k].pos_i[0], all[k].pos_i[1],
+                    all[k].pos_i[2], all[k].rho_i, all[k].rho_j, all[k].P_i, all[k].P_j);
       msg += buf;
     }
     throw RunError(msg);
   }
   // Global counters (sums over ranks, in a fixed order of fields).
-  std::uint64_t c[] = {local.pair.pairs, local.pair.sph_faces, local.pair.first_order_faces,
-                       local.pair.adiabatic_faces, local.pair.primary_fallbacks,
-                       local.pair.zero_faces, local.dual_energy, local.u_floor,
-                       local.pair.chain.calls, local.pair.chain.vacuum_precheck,
-                       local.pair.chain.hllc_simple_bad, local.pair.chain.hllc_einfeldt_bad,
-                       local.pair.chain.pvrs_bad, local.pair.chain.exact_bad,
-                       local.pair.chain.pressure_floor, local.pair.chain.first_order_retry,
-                       local.pair.chain.zero_velocity_retry, local.pair.chain.failures};
+  std::uint64_t c[] = {local.pair.pairs,
+                       local.pair.sph_faces,
+                       local.pair.first_order_faces,
+                       local.pair.adiabatic_faces,
+                       local.pair.primary_fallbacks,
+                       local.pair.zero_faces,
+                       local.dual_energy,
+                       local.u_floor,
+                       local.pair.chain.calls,
+                       local.pair.chain.vacuum_precheck,
+                       local.pair.chain.hllc_simple_bad,
+                       local.pair.chain.hllc_einfeldt_bad,
+                       local.pair.chain.pvrs_bad,
+                       local.pair.chain.exact_bad,
+                       local.pair.chain.pressure_floor,
+                       local.pair.chain.first_order_retry,
+                       local.pair.chain.zero_velocity_retry,
+                       local.pair.chain.failures};
   constexpr int kN = sizeof c / sizeof c[0];
   long long g[kN];
   for (int k = 0; k < kN; ++k) g[k] = static_cast<long long>(c[k]);
   comm.allreduce(g, kN, mpi::Op::Sum);
   MfmCounters tot;
-  std::uint64_t* dst[] = {&tot.pair.pairs, &tot.pair.sph_faces, &tot.pair.first_order_faces,
-                          &tot.pair.adiabatic_faces, &tot.pair.primary_fallbacks,
-                          &tot.pair.zero_faces, &tot.dual_energy, &tot.u_floor,
-                          &tot.pair.chain.calls, &tot.pair.chain.vacuum_precheck,
-                          &tot.pair.chain.hllc_simple_bad, &tot.pair.chain.hllc_einfeldt_bad,
-                          &tot.pair.chain.pvrs_bad, &tot.pair.chain.exact_bad,
-                          &tot.pair.chain.pressure_floor, &tot.pair.chain.first_order_retry,
-                          &tot.pair.chain.zero_velocity_retry, &tot.pair.chain.failures};
+  std::uint64_t* dst[] = {&tot.pair.pairs,
+                          &tot.pair.sph_faces,
+                          &tot.pair.first_order_faces,
+                          &tot.pair.adiabatic_faces,
+                          &tot.pair.primary_fallbacks,
+                          &tot.pair.zero_faces,
+                          &tot.dual_energy,
+                          &tot.u_floor,
+                          &tot.pair.chain.calls,
+                          &tot.pair.chain.vacuum_precheck,
+                          &tot.pair.chain.hllc_simple_bad,
+                          &tot.pair.chain.hllc_einfeldt_bad,
+                          &tot.pair.chain.pvrs_bad,
+                          &tot.pair.chain.exact_bad,
+                          &tot.pair.chain.pressure_floor,
+                          &tot.pair.chain.first_order_retry,
+                          &tot.pair.chain.zero_velocity_retry,
+                          &tot.pair.chain.failures};
   for (int k = 0; k < kN; ++k) *dst[k] = static_cast<std::uint64_t>(g[k]);
   counters.merge(tot);
 
@@ -326,8 +344,7 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box,
   stats.exchange_energy_error =
       e_before != 0 ? std::abs(e_after - e_before) / std::abs(e_before) : 0.0;
   stats.pairs = comm.sum(stats.pairs);
-  stats.loop_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  stats.loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   return stats;
 }
 

@@ -102,8 +102,8 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
   mpi::import_export<GradientQuery, GradientSums>(
       comm, extents, box, active,
       [&](std::size_t i) {
-        return GradientQuery{p.pos[i], p.vel_pred[i], p.hsml[i], p.rho[i], p.pressure[i],
-                             p.sound_speed[i], p.id[i]};
+        return GradientQuery{p.pos[i],      p.vel_pred[i],    p.hsml[i], p.rho[i],
+                             p.pressure[i], p.sound_speed[i], p.id[i]};
       },
       [&](const GradientQuery& q) {
         GradientSums s;
@@ -224,8 +224,7 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
   counters.regularised += static_cast<std::uint64_t>(comm.sum(regularised));
   counters.singular += static_cast<std::uint64_t>(comm.sum(singular));
   stats.pairs = comm.sum(stats.pairs);
-  stats.loop_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  stats.loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   return stats;
 }
 

@@ -13,7 +13,7 @@
 
 namespace gadfly::hydro::mfm {
 
-inline constexpr double kNCondDanger = 1e3;                ///< numerics.md 4.3 item 3 (GIZMO)
+inline constexpr double kNCondDanger = 1e3;                   ///< numerics.md 4.3 item 3 (GIZMO)
 inline constexpr double kNCondThreshold = 10 * kNCondDanger;  ///< regularise at or above this
 
 /// Symmetric D x D block of s (xx, yy, zz, xy, xz, yz) as an Eigen matrix.
@@ -70,9 +70,9 @@ inline void add_outer(Sym3& s, const Vec3& x, double w) {
 /// B_i, its condition number and whether it had to be regularised.
 struct InverseResult {
   Sym3 B{0, 0, 0, 0, 0, 0};
-  double n_cond = 1;       ///< max[1, |E|_F |E^-1|_F / D] of the matrix actually inverted
+  double n_cond = 1;  ///< max[1, |E|_F |E^-1|_F / D] of the matrix actually inverted
   bool regularised = false;
-  bool singular = false;   ///< det = 0 or not finite: B = 0 (callers fall back to SPH faces)
+  bool singular = false;  ///< det = 0 or not finite: B = 0 (callers fall back to SPH faces)
 };
 
 /// GIZMO condition number max[1, |E|_F |E^-1|_F / D] (numerics.md 4.3).

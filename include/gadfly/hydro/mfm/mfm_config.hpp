@@ -14,10 +14,10 @@ namespace gadfly::hydro::mfm {
 
 /// Riemann solver of the build: HLLC = GIZMO's chain (numerics.md 4.9.5), HLL and exact fall
 /// back to that chain when they fail (counted).
-using BuildSolver = std::conditional_t<
-    config::kRiemann == config::RiemannChoice::Exact, riemann::ExactRiemann,
-    std::conditional_t<config::kRiemann == config::RiemannChoice::Hll, riemann::HllRiemann,
-                       riemann::SolverChain>>;
+using BuildSolver =
+    std::conditional_t<config::kRiemann == config::RiemannChoice::Exact, riemann::ExactRiemann,
+                       std::conditional_t<config::kRiemann == config::RiemannChoice::Hll,
+                                          riemann::HllRiemann, riemann::SolverChain>>;
 
 namespace detail {
 template <config::LimiterChoice L>

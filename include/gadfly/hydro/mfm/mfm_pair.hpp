@@ -69,7 +69,7 @@ struct PairSettings {
 struct PairFlux {
   Vec3 dp_dt{0, 0, 0};
   double dE_dt = 0;
-  double vsig = 0;    ///< c_i + c_j - min(0, v_ij . x_ij / r) (numerics.md 4.10)
+  double vsig = 0;      ///< c_i + c_j - min(0, v_ij . x_ij / r) (numerics.md 4.10)
   bool failed = false;  ///< the Riemann chain failed: the caller aborts with a dump
   riemann::StarState star{0, 0, false, 0};
 };
@@ -77,9 +77,9 @@ struct PairFlux {
 /// P*, S* from the configured solver; if it fails, GIZMO's chain with its retries (counted).
 template <class Solver>
 riemann::StarState star_state(const riemann::PrimitiveState& L, const riemann::PrimitiveState& R,
-                              const riemann::PrimitiveState& L1,
-                              const riemann::PrimitiveState& R1, const riemann::GasLaw& gas,
-                              const riemann::ChainSettings& cs, PairCounters& count) {
+                              const riemann::PrimitiveState& L1, const riemann::PrimitiveState& R1,
+                              const riemann::GasLaw& gas, const riemann::ChainSettings& cs,
+                              PairCounters& count) {
   using riemann::SolverChain;
   if constexpr (std::is_same_v<Solver, SolverChain>) {
     return SolverChain::solve_with_retries(L, R, L1, R1, gas, cs, count.chain);

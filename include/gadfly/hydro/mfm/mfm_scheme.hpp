@@ -72,10 +72,9 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
 /// The flux loop at tick now (collective): pairwise exchanges of momentum and energy, rates for
 /// the prediction, signal speeds, wake-up flags of inactive partners ending after next_sync.
 /// A pair for which every Riemann fall-back fails stops the run with a dump of the pair.
-MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box,
-                        particles::ParticleStore& p, const std::vector<std::size_t>& active,
-                        const MfmSettings& s, IntTime now, IntTime next_sync, double tick_length,
-                        MfmCounters& counters);
+MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
+                        const std::vector<std::size_t>& active, const MfmSettings& s, IntTime now,
+                        IntTime next_sync, double tick_length, MfmCounters& counters);
 
 /// Apply an exchange (dp, dE) to particle k of mass m with velocity v and internal energy u:
 /// v += dp / m and u += (dE - dKE) / m, dKE = (v + dv / 2) . dp the exact kinetic-energy
