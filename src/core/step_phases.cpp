@@ -159,7 +159,7 @@ void Simulation::compute_density() {
     }
     hydro::mfm::update_pressure(particles_, active, mfm_settings_.pair.gamma);
     const auto st = hydro::mfm::compute_gradients(comm_, box_, particles_, active, mfm_settings_,
-                                                  mfm_counters_);
+                                                  ti_current_, mfm_counters_, mfm_lists_);
     timers_.add(kTreeBuild, st.tree_seconds);
     for (std::size_t i = particles_.n_gas(); i < particles_.size(); ++i) particles_.cost[i] = 1;
     return;
@@ -237,7 +237,7 @@ void Simulation::compute_hydro_forces() {
   if constexpr (kMfm) {
     const auto st =
         hydro::mfm::compute_fluxes(comm_, box_, particles_, active, mfm_settings_, ti_current_,
-                                   next, timeline_.tick_length(), mfm_counters_);
+                                   next, timeline_.tick_length(), mfm_counters_, mfm_lists_);
     timers_.add(kTreeBuild, st.tree_seconds);
     timers_.add(kHydro, st.loop_seconds);
     exchange_energy_error_ = st.exchange_energy_error;

@@ -90,7 +90,7 @@ void Octree<Dim>::build(const Vec3* pos, std::size_t n, const Box& box, int leaf
   snodes_.clear();
   h_.clear();
   order_.resize(n);
-  pos_.resize(n);
+  for (int a = 0; a < Dim; ++a) coord_[a].resize(n);
   if (n == 0) return;
 
   // Root cube: origin at the particles' minimum, side slightly above their largest extent.
@@ -131,7 +131,7 @@ void Octree<Dim>::build(const Vec3* pos, std::size_t n, const Box& box, int leaf
   for (std::size_t k = 0; k < n; ++k) {
     keys[k] = keyed[k].key;
     order_[k] = keyed[k].index;
-    for (int a = 0; a < Dim; ++a) pos_[k][a] = pos[keyed[k].index][a];
+    for (int a = 0; a < Dim; ++a) coord_[a][k] = pos[keyed[k].index][a];
   }
   keyed.clear();
   keyed.shrink_to_fit();
@@ -210,8 +210,8 @@ void Octree<Dim>::compute_boxes() {
     if (!nd.leaf) continue;
     for (std::uint32_t k = nd.begin; k < nd.end; ++k)
       for (int a = 0; a < Dim; ++a) {
-        nd.lo[a] = std::min(nd.lo[a], pos_[k][a]);
-        nd.hi[a] = std::max(nd.hi[a], pos_[k][a]);
+        nd.lo[a] = std::min(nd.lo[a], coord_[a][k]);
+        nd.hi[a] = std::max(nd.hi[a], coord_[a][k]);
       }
   }
   // Reverse pre-order visits every child before its parent.
@@ -260,7 +260,7 @@ void Octree<Dim>::sync_search_nodes() {
 template <int Dim>
 void Octree<Dim>::refit(const Vec3* pos) {
   for (std::size_t k = 0; k < order_.size(); ++k)
-    for (int a = 0; a < Dim; ++a) pos_[k][a] = pos[order_[k]][a];
+    for (int a = 0; a < Dim; ++a) coord_[a][k] = pos[order_[k]][a];
   if (nodes_.empty()) return;
   compute_boxes();
   Point lo, hi;
@@ -316,7 +316,7 @@ void Octree<Dim>::update_mass(const double* m) {
     for (std::uint32_t k = nd.begin; k < nd.end; ++k) {
       const double mk = m[order_[k]];
       nd.mass += mk;
-      for (int a = 0; a < Dim; ++a) nd.com[a] += mk * pos_[k][a];
+      for (int a = 0; a < Dim; ++a) nd.com[a] += mk * coord_[a][k];
     }
   }
   for (std::size_t i = nn - 1; i > 0; --i) {

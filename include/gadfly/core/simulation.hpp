@@ -79,6 +79,7 @@ class Simulation {
   hydro::sph::SphSettings sph_settings_;
   hydro::mfm::MfmSettings mfm_settings_;    ///< read in MFM builds only
   hydro::mfm::MfmCounters mfm_counters_;    ///< MFM safeguards of the current step
+  hydro::mfm::NeighbourLists mfm_lists_;    ///< gradient loop -> flux loop, one sync point
   hydro::mfm::MfmCounters mfm_totals_;      ///< MFM safeguards of the run
   double exchange_energy_error_ = 0;        ///< MFM: relative energy change of this exchange
   double max_exchange_energy_error_ = 0;    ///< MFM: largest of the run

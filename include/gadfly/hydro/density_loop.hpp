@@ -23,9 +23,9 @@ namespace detail {
 /// What a neighbour loop needs to know about the particle it serves.
 struct DensityQuery {
   Vec3 pos;
-  Vec3 vel;             // velocity at the current time (predicted for inactive particles)
-  double radius;        // the trial H_i
-  double sound_speed;   // c_i, for the signal speed (numerics.md 5.1)
+  Vec3 vel;            // velocity at the current time (predicted for inactive particles)
+  double radius;       // the trial H_i
+  double sound_speed;  // c_i, for the signal speed (numerics.md 5.1)
 };
 
 /// Kernel sums of numerics.md 2.1 and 2.5 over the neighbours found on one rank.
@@ -55,15 +55,17 @@ struct DensitySums {
   }
 };
 
-/// Evaluate a query against the local tree (numerics.md 2.1, 2.5).
-template <int Dim, class Kernel>
+/// Evaluate a query against the local tree (numerics.md 2.1, 2.5). kSphSums false skips the
+/// sums only SPH reads (mass density, d rho / dH, the Cullen-Dehnen R_i and the SPH signal
+/// speed): MFM takes rho = m omega and its signal speed from the gradient loop.
+template <int Dim, class Kernel, bool kSphSums = true>
 DensitySums density_sums(const tree::Octree<Dim>& tree, const particles::ParticleStore& p,
                          const DensityQuery& q) {
   DensitySums s;
   const double H = q.radius;
   const double inv_h = 1.0 / H;
   const double norm = Kernel::kNorm * kernels::detail::ipow<Dim>(inv_h);  // C_D / H^D
-  const double norm_d = norm * inv_h;                                    // C_D / H^(D+1)
+  const double norm_d = norm * inv_h;                                     // C_D / H^(D+1)
   tree.for_each_gather(q.pos, H, [&](std::size_t j, const Vec3& dx, double r2) {
     const double r = std::sqrt(r2);
     const double u = r * inv_h;
@@ -74,9 +76,11 @@ DensitySums density_sums(const tree::Octree<Dim>& tree, const particles::Particl
     const double dWdH = -norm_d * (Dim * w + u * dw);
     s.omega += W;
     s.domega_dh += dWdH;
-    s.rho += p.mass[j] * W;
-    s.drho_dh += p.mass[j] * dWdH;
-    s.shock_r += (p.div_v[j] < 0 ? -1.0 : 1.0) * p.mass[j] * W;
+    if constexpr (kSphSums) {
+      s.rho += p.mass[j] * W;
+      s.drho_dh += p.mass[j] * dWdH;
+      s.shock_r += (p.div_v[j] < 0 ? -1.0 : 1.0) * p.mass[j] * W;
+    }
     s.count += 1;
     s.min_bin = std::min<double>(s.min_bin, p.time_bin[j]);
     if (r > 0) {
@@ -84,7 +88,8 @@ DensitySums density_sums(const tree::Octree<Dim>& tree, const particles::Particl
       const Vec3& vj = p.vel_pred[j];
       const Vec3 vij{q.vel[0] - vj[0], q.vel[1] - vj[1], q.vel[2] - vj[2]};
       const double xv = dx[0] * vij[0] + dx[1] * vij[1] + dx[2] * vij[2];
-      s.vsig = std::max(s.vsig, q.sound_speed + p.sound_speed[j] - 3 * std::min(0.0, xv / r));
+      if constexpr (kSphSums)
+        s.vsig = std::max(s.vsig, q.sound_speed + p.sound_speed[j] - 3 * std::min(0.0, xv / r));
       s.div += dWdr_over_r * xv;
       s.curl[0] += dWdr_over_r * (vij[1] * dx[2] - vij[2] * dx[1]);
       s.curl[1] += dWdr_over_r * (vij[2] * dx[0] - vij[0] * dx[2]);
@@ -141,8 +146,9 @@ void guess_smoothing_lengths(const mpi::Communicator& comm, particles::ParticleS
 
 }  // namespace detail
 
-/// The density loop for dimension Dim and kernel Kernel (see density.hpp).
-template <int Dim, class Kernel>
+/// The density loop for dimension Dim and kernel Kernel (see density.hpp); kSphSums false
+/// (MFM) needs opts.own_mass_density and leaves drho_dh and shock_r at zero.
+template <int Dim, class Kernel, bool kSphSums = true>
 DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
                                   particles::ParticleStore& p,
                                   const std::vector<std::size_t>& active,
@@ -150,6 +156,8 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
   using detail::DensityQuery;
   using detail::DensitySums;
   DensityStats stats;
+  if (!kSphSums && !opts.own_mass_density)
+    GADFLY_FATAL("density loop: the MFM sums need own_mass_density (rho = m omega)");
   stats.particles = comm.sum(static_cast<long long>(active.size()));
   if (stats.particles == 0) return stats;
 
@@ -200,10 +208,10 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
         [&](std::size_t i) {
           return DensityQuery{p.pos[i], p.vel_pred[i], p.hsml[i], p.sound_speed[i]};
         },
-        [&](const DensityQuery& q) { return detail::density_sums<Dim, Kernel>(tree, p, q); },
-        [&](std::size_t i, const DensitySums& r) {
-          sums[slot[i]].add(r);
+        [&](const DensityQuery& q) {
+          return detail::density_sums<Dim, Kernel, kSphSums>(tree, p, q);
         },
+        [&](std::size_t i, const DensitySums& r) { sums[slot[i]].add(r); },
         /*symmetric=*/false);
 
     std::vector<std::size_t> next;
@@ -230,7 +238,7 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
       for (int d = 0; d < 3; ++d) p.curl_v[i][d] = f_tilde / s.omega * s.curl[d];
       p.cost[i] = static_cast<float>(s.count);
       p.drho_dh[i] = s.drho_dh;
-      p.shock_r[i] = s.shock_r / s.rho;
+      p.shock_r[i] = kSphSums ? s.shock_r / s.rho : 0.0;
       // Includes j = i; the symmetric signal speed of the last force loop (pairs inside H_j
       // only) is kept when larger, so the new step also respects neighbours with larger H.
       p.vsig_max[i] = std::max({s.vsig, 2 * p.sound_speed[i], p.vsig_max[i]});

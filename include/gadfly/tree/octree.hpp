@@ -50,6 +50,8 @@ class Octree {
   /// Morton key bits per axis (63, 31, 21 for Dim 1, 2, 3); also the maximum node depth.
   static constexpr int kKeyBits = Dim == 1 ? 63 : Dim == 2 ? 31 : 21;
   static constexpr int kDefaultLeafSize = 32;
+  /// Particles a leaf scan handles per pass (walk()); leaves of duplicates may hold more.
+  static constexpr std::uint32_t kLeafChunk = 32;
 
   /// One node; all geometry in the caller's (unwrapped) coordinates.
   struct Node {
@@ -169,9 +171,9 @@ class Octree {
   Point image_hi_{};           // per axis: lowest coordinate of the right periodic image
   double max_radius_ = HUGE_VAL;
   int leaf_size_ = kDefaultLeafSize;
-  std::vector<std::size_t> order_;  // tree order -> caller index
-  std::vector<Point> pos_;          // positions in tree order
-  std::vector<double> h_;           // H in tree order (after update_hmax)
+  std::vector<std::size_t> order_;              // tree order -> caller index
+  std::array<std::vector<double>, Dim> coord_;  // positions in tree order, one array per axis
+  std::vector<double> h_;                       // H in tree order (after update_hmax)
   std::vector<Node> nodes_;
   std::vector<SearchNode> snodes_;
 };
@@ -227,14 +229,29 @@ void Octree<Dim>::walk(const Vec3& x, double H, F& f) const {
       ++i;
       continue;
     }
-    for (std::uint32_t k = nd.begin; k < nd.end; ++k) {
-      double r2 = 0.0;
-      for (int a = 0; a < Dim; ++a) {
-        dx[a] = wrap<kPeriodic>(x[a] - pos_[k][a], a);
-        r2 += dx[a] * dx[a];
+    // A leaf in two passes: the squared distances of a chunk of its particles in a branch-free
+    // loop over the coordinate arrays (vectorised), then the callback for those inside, in
+    // tree order; dx is recomputed for those only, with the same operations, so r2 and dx are
+    // bitwise those of a one-pass loop.
+    for (std::uint32_t k0 = nd.begin; k0 < nd.end; k0 += kLeafChunk) {
+      const std::uint32_t m = std::min<std::uint32_t>(kLeafChunk, nd.end - k0);
+      double r2v[kLeafChunk];
+      for (std::uint32_t t = 0; t < m; ++t) {
+        double r2 = 0.0;
+        for (int a = 0; a < Dim; ++a) {
+          const double d = wrap<kPeriodic>(x[a] - coord_[a][k0 + t], a);
+          r2 += d * d;
+        }
+        r2v[t] = r2;
       }
-      const bool in = kSymmetric ? r2 < H2 || r2 < h_[k] * h_[k] : r2 < H2;
-      if (in) f(order_[k], cdx, r2);
+      for (std::uint32_t t = 0; t < m; ++t) {
+        const std::uint32_t k = k0 + t;
+        const double r2 = r2v[t];
+        const bool in = kSymmetric ? r2 < H2 || r2 < h_[k] * h_[k] : r2 < H2;
+        if (!in) continue;
+        for (int a = 0; a < Dim; ++a) dx[a] = wrap<kPeriodic>(x[a] - coord_[a][k], a);
+        f(order_[k], cdx, r2);
+      }
     }
     i = nd.next;
   }

@@ -162,12 +162,26 @@ MfmSettings read_mfm_settings(const params::ParameterSet& p) {
 
 MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
                         const std::vector<std::size_t>& active, const MfmSettings& s, IntTime now,
-                        IntTime next_sync, double tick, MfmCounters& counters) {
+                        IntTime next_sync, double tick, MfmCounters& counters,
+                        const NeighbourLists& lists) {
   MfmStats stats;
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n_gas = p.n_gas();
-  tree::Octree<D> tree(p.pos.data(), n_gas, box);
-  tree.update_hmax(p.hsml.data());
+  // With valid lists, local queries replay them; the tree serves imported queries only (and
+  // every query when the lists are stale).
+  const bool have_lists = lists.valid_for(now, n_gas, active);
+  std::vector<std::uint32_t> slot_of;  // particle -> position in `active` (lists)
+  if (have_lists) {
+    slot_of.assign(n_gas, 0);
+    for (std::size_t k = 0; k < active.size(); ++k) slot_of[active[k]] = std::uint32_t(k);
+  }
+  tree::Octree<D> tree;
+  if (!have_lists || comm.size() > 1) {
+    tree.build(p.pos.data(), n_gas, box);
+    tree.update_hmax(p.hsml.data());
+  }
+  const int me = comm.rank();
+  const tree::PeriodicWrap wrap(box);
   std::vector<Vec3> gas_pos(p.pos.begin(), p.pos.begin() + n_gas);
   const auto extents = mpi::DomainExtents::gather(comm, gas_pos, &p.hsml, box);
   const auto t1 = std::chrono::steady_clock::now();
@@ -187,65 +201,74 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
   const double eta = s.dual_energy_eta;
 
   mpi::import_export<MfmSide, FluxResult>(
-      comm, extents, box, active, [&](std::size_t i) { return side_of(p, i); },
+      comm, extents, box, active,
+      [&](std::size_t i) {
+        MfmSide side = side_of(p, i);
+        side.rank = me;
+        side.slot = have_lists ? slot_of[i] : 0;
+        return side;
+      },
       [&](const MfmSide& a) {
         FluxResult res;
         const bool a_active = a.sched.end == now;
         const int a_bin = time::bin_of_step(a.sched.end_new - now);
-        tree.for_each_symmetric(a.pos, a.radius, [&](std::size_t j, const Vec3& dx, double r2) {
-          if (p.id[j] == a.id || r2 == 0) return;
-          const bool j_active = p.ti_end[j] == now;
-          // Each pair once: an active pair by its lower ID, a mixed pair by the active side.
-          if (j_active && a_active && p.id[j] < a.id) return;
-          const MfmSide b = side_of(p, j);  // gathered from the columns, no per-step table
-          const double r = std::sqrt(r2);
-          const PairFlux f =
-              pair_flux<D, Kernel, BuildSolver, BuildFaceLimiter>(a, b, dx, r, s.pair, local.pair);
-          ++res.pairs;
-          res.vsig = std::max(res.vsig, f.vsig);
-          if (f.failed) {
-            ++res.failed;
-            failures.push_back({a.id, p.id[j], a.pos, a.rho, a.P, b.rho, b.P});
-            return;
-          }
-          const time::PairWeight w = time::pair_weight(a.sched, b.sched, now);
-          const double wt = w.weight2 * half_tick, wp = w.prepaid2 * half_tick;
-          Vec3 dp_j, pre_j;
-          for (int d = 0; d < 3; ++d) {
-            res.dp[d] += f.dp_dt[d] * wt;
-            res.dp_prepaid[d] += f.dp_dt[d] * wp;
-            res.dp_dt[d] += f.dp_dt[d];
-            dp_j[d] = -f.dp_dt[d] * wt;
-            pre_j[d] = -f.dp_dt[d] * wp;
-          }
-          res.dE += f.dE_dt * wt;
-          res.dE_prepaid += f.dE_dt * wp;
-          res.dE_dt += f.dE_dt;
-          // The partner (local here, whatever rank the query came from) gets the opposite,
-          // collected and applied once after the loop (order-independent; the dual-energy
-          // switch and the u floor then see the net exchange of the sync point).
-          Exchange& e = exchange[j];
-          for (int d = 0; d < 3; ++d) {
-            e.dp[d] += dp_j[d];
-            e.dp_prepaid[d] += pre_j[d];
-          }
-          e.dE -= f.dE_dt * wt;
-          e.dE_prepaid -= f.dE_dt * wp;
-          const double mj = p.mass[j];
-          if (j_active) {  // rates for the prediction are kept for active particles only
-            double vdp = 0;
-            for (int d = 0; d < 3; ++d) {
-              p.acc_hydro[j][d] -= f.dp_dt[d] / mj;
-              vdp -= b.vel[d] * f.dp_dt[d];
-            }
-            p.dthermal_dt[j] += (-f.dE_dt - vdp) / mj;
-            p.vsig_max[j] = std::max(p.vsig_max[j], f.vsig);
-          } else if (s.wake_factor > 0 && p.ti_end[j] > next_sync &&
-                     (f.vsig > s.wake_factor * p.vsig_max[j] ||
-                      p.time_bin[j] > a_bin + s.max_bin_delta)) {
-            p.wake_flag[j] = 1;  // numerics.md 5.5; cut short after the loop
-          }
-        });
+        const bool use_list = have_lists && a.rank == me;
+        for_each_listed_or_walk(
+            tree, wrap, lists, use_list, a.slot, p.pos.data(), a.pos, a.radius,
+            [&](std::size_t j, const Vec3& dx, double r2) {
+              if (p.id[j] == a.id || r2 == 0) return;
+              const bool j_active = p.ti_end[j] == now;
+              // Each pair once: an active pair by its lower ID, a mixed pair by the active side.
+              if (j_active && a_active && p.id[j] < a.id) return;
+              const MfmSide b = side_of(p, j);  // gathered from the columns, no per-step table
+              const double r = std::sqrt(r2);
+              const PairFlux f = pair_flux<D, Kernel, BuildSolver, BuildFaceLimiter>(
+                  a, b, dx, r, s.pair, local.pair);
+              ++res.pairs;
+              res.vsig = std::max(res.vsig, f.vsig);
+              if (f.failed) {
+                ++res.failed;
+                failures.push_back({a.id, p.id[j], a.pos, a.rho, a.P, b.rho, b.P});
+                return;
+              }
+              const time::PairWeight w = time::pair_weight(a.sched, b.sched, now);
+              const double wt = w.weight2 * half_tick, wp = w.prepaid2 * half_tick;
+              Vec3 dp_j, pre_j;
+              for (int d = 0; d < 3; ++d) {
+                res.dp[d] += f.dp_dt[d] * wt;
+                res.dp_prepaid[d] += f.dp_dt[d] * wp;
+                res.dp_dt[d] += f.dp_dt[d];
+                dp_j[d] = -f.dp_dt[d] * wt;
+                pre_j[d] = -f.dp_dt[d] * wp;
+              }
+              res.dE += f.dE_dt * wt;
+              res.dE_prepaid += f.dE_dt * wp;
+              res.dE_dt += f.dE_dt;
+              // The partner (local here, whatever rank the query came from) gets the opposite,
+              // collected and applied once after the loop (order-independent; the dual-energy
+              // switch and the u floor then see the net exchange of the sync point).
+              Exchange& e = exchange[j];
+              for (int d = 0; d < 3; ++d) {
+                e.dp[d] += dp_j[d];
+                e.dp_prepaid[d] += pre_j[d];
+              }
+              e.dE -= f.dE_dt * wt;
+              e.dE_prepaid -= f.dE_dt * wp;
+              const double mj = p.mass[j];
+              if (j_active) {  // rates for the prediction are kept for active particles only
+                double vdp = 0;
+                for (int d = 0; d < 3; ++d) {
+                  p.acc_hydro[j][d] -= f.dp_dt[d] / mj;
+                  vdp -= b.vel[d] * f.dp_dt[d];
+                }
+                p.dthermal_dt[j] += (-f.dE_dt - vdp) / mj;
+                p.vsig_max[j] = std::max(p.vsig_max[j], f.vsig);
+              } else if (s.wake_factor > 0 && p.ti_end[j] > next_sync &&
+                         (f.vsig > s.wake_factor * p.vsig_max[j] ||
+                          p.time_bin[j] > a_bin + s.max_bin_delta)) {
+                p.wake_flag[j] = 1;  // numerics.md 5.5; cut short after the loop
+              }
+            });
         return res;
       },
       [&](std::size_t i, const FluxResult& r) {

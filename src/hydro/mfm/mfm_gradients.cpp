@@ -6,9 +6,11 @@
 #include <chrono>
 #include <cmath>
 
+#include "gadfly/core/error.hpp"
 #include "gadfly/hydro/mfm/gradient_matrix.hpp"
 #include "gadfly/hydro/mfm/mfm_config.hpp"
 #include "gadfly/hydro/mfm/mfm_scheme.hpp"
+#include "gadfly/hydro/mfm/neighbour_lists.hpp"
 #include "gadfly/mpi/import_export.hpp"
 #include "gadfly/tree/octree.hpp"
 
@@ -24,6 +26,8 @@ struct GradientQuery {
   double radius;
   double rho, P, c;
   ParticleId id;
+  int rank;            // the query's home rank
+  std::uint32_t slot;  // its position in `active` there (neighbour lists)
 };
 
 struct GradientSums {
@@ -65,6 +69,8 @@ struct LimiterQuery {
   Vec3 g[kFields];
   limiters::CellBounds bounds[kFields];
   ParticleId id;
+  int rank;
+  std::uint32_t slot;
 };
 struct LimiterResult {
   double alpha[kFields];
@@ -85,7 +91,8 @@ void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>
 
 MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
                            particles::ParticleStore& p, const std::vector<std::size_t>& active,
-                           const MfmSettings& set, MfmCounters& counters) {
+                           const MfmSettings& set, IntTime now, MfmCounters& counters,
+                           NeighbourLists& lists) {
   MfmStats stats;
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n_gas = p.n_gas();
@@ -99,18 +106,40 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
   std::vector<std::size_t> slot(n_gas, 0);  // particle -> position in `active`
   for (std::size_t k = 0; k < active.size(); ++k) slot[active[k]] = k;
   std::vector<GradientSums> sums(active.size());
+  if (active.size() >= std::size_t(UINT32_MAX)) GADFLY_FATAL("MFM: too many active particles");
+  lists.time = -1;  // valid only once complete
+  lists.n_gas = n_gas;
+  lists.target = active;
+  lists.begin.assign(active.size() + 1, 0);
+  lists.index.clear();
+  const int me = comm.rank();
+  const tree::PeriodicWrap wrap(box);
+  std::uint32_t next_slot = 0;  // local queries are evaluated in target order (import_export)
   mpi::import_export<GradientQuery, GradientSums>(
       comm, extents, box, active,
       [&](std::size_t i) {
-        return GradientQuery{p.pos[i],      p.vel_pred[i],    p.hsml[i], p.rho[i],
-                             p.pressure[i], p.sound_speed[i], p.id[i]};
+        return GradientQuery{p.pos[i],
+                             p.vel_pred[i],
+                             p.hsml[i],
+                             p.rho[i],
+                             p.pressure[i],
+                             p.sound_speed[i],
+                             p.id[i],
+                             me,
+                             static_cast<std::uint32_t>(slot[i])};
       },
       [&](const GradientQuery& q) {
         GradientSums s;
         const double H = q.radius;
         const double norm = Kernel::kNorm / std::pow(H, D);
+        const bool local = q.rank == me;
+        if (local) {
+          if (q.slot != next_slot) GADFLY_FATAL("MFM gradient loop: local queries out of order");
+          lists.begin[next_slot++] = static_cast<std::uint32_t>(lists.index.size());
+        }
         tree.for_each_symmetric(q.pos, H, [&](std::size_t j, const Vec3& dx, double r2) {
           if (p.id[j] == q.id || r2 == 0) return;
+          if (local) lists.index.push_back(static_cast<std::uint32_t>(j));
           const double r = std::sqrt(r2);
           ++s.pairs;
           const Vec3 xji{-dx[0], -dx[1], -dx[2]};
@@ -140,6 +169,9 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
       },
       [&](std::size_t i, const GradientSums& r) { sums[slot[i]].add(r); },
       /*symmetric=*/true);
+  if (lists.index.size() >= std::size_t(UINT32_MAX)) GADFLY_FATAL("MFM: neighbour lists overflow");
+  lists.begin[active.size()] = static_cast<std::uint32_t>(lists.index.size());
+  lists.time = now;
 
   using Cell = BuildCellLimiter;
   std::vector<LimiterQuery> lq;
@@ -182,6 +214,8 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
       lq[slot[i]].pos = p.pos[i];
       lq[slot[i]].radius = H;
       lq[slot[i]].id = p.id[i];
+      lq[slot[i]].rank = me;
+      lq[slot[i]].slot = static_cast<std::uint32_t>(slot[i]);
     }
     p.grad_rho[i] = g[0];
     p.grad_p[i] = g[1];
@@ -199,15 +233,17 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
         [&](const LimiterQuery& q) {
           LimiterResult res;
           for (int f = 0; f < kFields; ++f) res.alpha[f] = 1.0;
-          tree.for_each_symmetric(q.pos, q.radius, [&](std::size_t j, const Vec3& dx, double r2) {
-            if (p.id[j] == q.id || r2 == 0) return;
-            for (int f = 0; f < kFields; ++f) {
-              double gx = 0;
-              for (int k = 0; k < D; ++k) gx -= q.g[f][k] * dx[k];  // g . (x_j - x_i)
-              const limiters::NeighbourStep st{0.5 * gx, 0.5 * gx, field(p, j, f) - q.phi[f]};
-              res.alpha[f] = std::min(res.alpha[f], Cell::neighbour_factor(q.bounds[f], st));
-            }
-          });
+          for_each_listed_or_walk(
+              tree, wrap, lists, q.rank == me, q.slot, p.pos.data(), q.pos, q.radius,
+              [&](std::size_t j, const Vec3& dx, double r2) {
+                if (p.id[j] == q.id || r2 == 0) return;
+                for (int f = 0; f < kFields; ++f) {
+                  double gx = 0;
+                  for (int k = 0; k < D; ++k) gx -= q.g[f][k] * dx[k];  // g . (x_j - x_i)
+                  const limiters::NeighbourStep st{0.5 * gx, 0.5 * gx, field(p, j, f) - q.phi[f]};
+                  res.alpha[f] = std::min(res.alpha[f], Cell::neighbour_factor(q.bounds[f], st));
+                }
+              });
           return res;
         },
         [&](std::size_t i, const LimiterResult& r) { alpha[slot[i]].add(r); },

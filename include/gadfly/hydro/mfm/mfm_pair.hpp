@@ -33,6 +33,8 @@ struct MfmSide {
   Mat3 grad_vel;
   ParticleId id;
   time::StepSchedule sched;
+  int rank = 0;            ///< home rank of the query (flux loop: neighbour lists)
+  std::uint32_t slot = 0;  ///< position in that rank's active list
 };
 
 /// Counters of every safeguard of the pair code (never silent: reduced and reported).

@@ -17,6 +17,7 @@
 #include "gadfly/core/box.hpp"
 #include "gadfly/hydro/limiters/limiter_types.hpp"
 #include "gadfly/hydro/mfm/mfm_pair.hpp"
+#include "gadfly/hydro/mfm/neighbour_lists.hpp"
 #include "gadfly/mpi/communicator.hpp"
 #include "gadfly/params/parameters.hpp"
 #include "gadfly/particles/particle_store.hpp"
@@ -65,16 +66,20 @@ void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>
 
 /// The gradient loop for the active particles (collective): B, N_cond, FCE, the limited
 /// gradients and the signal speed for the time step (numerics.md 4.3, 4.5, 4.6, 4.10).
+/// It also fills `lists` for the flux loop at tick now.
 MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
                            particles::ParticleStore& p, const std::vector<std::size_t>& active,
-                           const MfmSettings& s, MfmCounters& counters);
+                           const MfmSettings& s, IntTime now, MfmCounters& counters,
+                           NeighbourLists& lists);
 
 /// The flux loop at tick now (collective): pairwise exchanges of momentum and energy, rates for
 /// the prediction, signal speeds, wake-up flags of inactive partners ending after next_sync.
 /// A pair for which every Riemann fall-back fails stops the run with a dump of the pair.
+/// Uses `lists` where they are valid for now and active (else it walks the tree).
 MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
                         const std::vector<std::size_t>& active, const MfmSettings& s, IntTime now,
-                        IntTime next_sync, double tick_length, MfmCounters& counters);
+                        IntTime next_sync, double tick_length, MfmCounters& counters,
+                        const NeighbourLists& lists);
 
 /// Apply an exchange (dp, dE) to particle k of mass m with velocity v and internal energy u:
 /// v += dp / m and u += (dE - dKE) / m, dKE = (v + dv / 2) . dp the exact kinetic-energy
