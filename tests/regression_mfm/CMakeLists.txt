@@ -388,7 +388,9 @@ mfm_known_failure(NAME kh2d.n64.reference FIXTURES mfm_kh2d_n64 LABEL slow
 #     excites lattice noise (measured v_y rms 0.035 A, L1(v) 0.063, 0.124, 0.0071 for N = 16,
 #     32, 64: not monotone); with 1e-5: 0.048, 0.015, 0.0042 (slope -1.76 over 16-64).
 #     measured (N = 32, 64, 128): uniform 0.0154, 0.0042, 0.0011 (slope -1.92); stratified
-#     with 3 bins 47, 23, 29 (slope -0.35; that run used the default tolerance).
+#     with 3 bins 47, 23, 29 (slope -0.35; default tolerance, before the drift fix of
+#     docs/validation.md), on 27914f5: 0.130, 0.0488, 0.0165 (slope -1.49, local -1.42,
+#     -1.57: converging, not yet second order; known failure below).
 mfm_test(NAME soundwave3d.uniform DRIVER soundwave.py DIM 3 LABELS slow TIMEOUT 3600
          ARGS --dim 3 --sizes 32 64 128 --amplitude 1e-4 --all-ranks-sizes 32 --max-bins 1
               --max-slope -1.8 --param MaxNumNgbDeviation=1e-5 --plot-dir ${B}/img)
