@@ -134,6 +134,7 @@ void Simulation::compute_density() {
   opts.min_hsml = density_settings_.min_gas_hsml;
   opts.guess_hsml = !has_smoothing_lengths_;
   opts.own_mass_density = kMfm;
+  opts.mfm_neighbour_control = kMfm && mfm_settings_.neighbour_control;
   if (!gas_initialised_) {  // sound speeds from u for the first signal speeds
     for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
       particles_.vel_pred[i] = particles_.vel[i];

@@ -148,7 +148,8 @@ std::vector<KeySpec> build_schema() {
       text("OutputDir", S::Files)
           .def_text("output")
           .restart_ok()
-          .doc("directory for snapshots, logs and restart files (created, with its parents, when the run starts)"),
+          .doc("directory for snapshots, logs and restart files (created, with its parents, when "
+               "the run starts)"),
       text("SnapshotFileBase", S::Files)
           .def_text("snapshot")
           .restart_ok()
@@ -320,6 +321,14 @@ std::vector<KeySpec> build_schema() {
           .doc("MFM only: GIZMO's face-level entropic switch, the adiabatic energy flux on "
                "sub-sonic faces where the Riemann flux would cool the colder side (numerics.md "
                "4.11)"),
+      flag("MfmNeighbourControl", S::Hydro)
+          .def(0)
+          .restart_ok()
+          .doc("MFM only: GIZMO's neighbour-number control (numerics.md 2.3): each particle's "
+               "DesNumNgb and tolerance grow by up to 2x where its gradient matrix was poorly "
+               "conditioned or its faces did not close (FCE > 0.35) in the last gradient loop. "
+               "Off by default: no gain on the Sod tubes, L1(v) +49 % in the Toro 123 fans "
+               "(docs/validation.md)"),
       integer("MfmSlopeLimiterTolerance", S::Hydro)
           .def(1)
           .ge(0)

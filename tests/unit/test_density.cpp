@@ -59,8 +59,8 @@ Global lattice(int n, double side) {
 }
 
 template <int Dim, class Kernel>
-hydro::DensityStats run(const mpi::Communicator& comm, particles::ParticleStore& p,
-                        const Box& box, double ngb, double tol) {
+hydro::DensityStats run(const mpi::Communicator& comm, particles::ParticleStore& p, const Box& box,
+                        double ngb, double tol) {
   std::vector<std::size_t> active(p.n_gas());
   for (std::size_t i = 0; i < active.size(); ++i) active[i] = i;
   hydro::DensityOptions o;
@@ -92,19 +92,19 @@ double lattice_error(double ngb, int n) {
 // in H shows as O(1) errors. Wendland C2 at N=100 overestimates by the self-contribution bias of
 // Dehnen & Aly (2012, eq. 18): 0.0294 (N/100)^-0.977 x C_D V_D / N = 0.41% (measured 0.37%).
 TEST(Density, LatticeIsExact3D) {
-  EXPECT_LT((lattice_error<3, kernels::CubicSpline<3>>(32, 16)), 1e-3);   // measured 9.1e-4
-  EXPECT_LT((lattice_error<3, kernels::WendlandC2<3>>(100, 16)), 4.5e-3); // measured 3.7e-3
-  EXPECT_LT((lattice_error<3, kernels::WendlandC6<3>>(295, 16)), 3e-4);   // measured 1.6e-4
+  EXPECT_LT((lattice_error<3, kernels::CubicSpline<3>>(32, 16)), 1e-3);    // measured 9.1e-4
+  EXPECT_LT((lattice_error<3, kernels::WendlandC2<3>>(100, 16)), 4.5e-3);  // measured 3.7e-3
+  EXPECT_LT((lattice_error<3, kernels::WendlandC6<3>>(295, 16)), 3e-4);    // measured 1.6e-4
 }
 
 TEST(Density, LatticeIsExact2D) {
-  EXPECT_LT((lattice_error<2, kernels::CubicSpline<2>>(16, 48)), 2e-3);   // measured 1.4e-3
-  EXPECT_LT((lattice_error<2, kernels::WendlandC4<2>>(50, 48)), 1e-3);    // measured 4.3e-4
+  EXPECT_LT((lattice_error<2, kernels::CubicSpline<2>>(16, 48)), 2e-3);  // measured 1.4e-3
+  EXPECT_LT((lattice_error<2, kernels::WendlandC4<2>>(50, 48)), 1e-3);   // measured 4.3e-4
 }
 
 TEST(Density, LatticeIsExact1D) {
-  EXPECT_LT((lattice_error<1, kernels::CubicSpline<1>>(4, 128)), 1e-5);   // measured 3.2e-7
-  EXPECT_LT((lattice_error<1, kernels::WendlandC6<1>>(8, 128)), 2e-4);    // measured 8.9e-5
+  EXPECT_LT((lattice_error<1, kernels::CubicSpline<1>>(4, 128)), 1e-5);  // measured 3.2e-7
+  EXPECT_LT((lattice_error<1, kernels::WendlandC6<1>>(8, 128)), 2e-4);   // measured 8.9e-5
 }
 
 // Perturbed (glass-like) and clustered sets: every particle converges to N_t within the
@@ -203,4 +203,46 @@ TEST(Density, IsolatedParticlesStopAtMaxHsml) {
   auto st = hydro::compute_density_impl<3, kernels::CubicSpline<3>>(comm, box, p, active, o);
   EXPECT_EQ(st.at_limit, 2);
   for (std::size_t i = 0; i < p.n_gas(); ++i) EXPECT_DOUBLE_EQ(p.hsml[i], 0.5);
+}
+
+// numerics.md 2.3 (GIZMO): f_N = min(2, sqrt(1 + (N_cond - 100)/1000)) above N_cond = 100, and
+// at least min(FCE/0.35, 2) where FCE > 0.35.
+TEST(Density, MfmNeighbourFactor) {
+  using hydro::detail::mfm_neighbour_factor;
+  EXPECT_EQ(mfm_neighbour_factor(1.0, 0.0), 1.0);
+  EXPECT_EQ(mfm_neighbour_factor(100.0, 0.35), 1.0);
+  EXPECT_NEAR(mfm_neighbour_factor(1100.0, 0.0), std::sqrt(2.0), 1e-15);
+  EXPECT_EQ(mfm_neighbour_factor(1e6, 0.0), 2.0);
+  EXPECT_NEAR(mfm_neighbour_factor(1.0, 0.5), 0.5 / 0.35, 1e-15);
+  EXPECT_EQ(mfm_neighbour_factor(1.0, 3.0), 2.0);
+  EXPECT_NEAR(mfm_neighbour_factor(1100.0, 0.525), 1.5, 1e-15);  // the larger of the two
+}
+
+// With the MFM neighbour control, a particle whose stored condition number asks for f_N = 2
+// converges to twice the neighbour number (within twice the tolerance); the others keep N_t.
+TEST(Density, MfmNeighbourControlRaisesTheTarget) {
+  mpi::Communicator comm;
+  const Box box = Box::periodic_box({1, 1, 1}, 3);
+  particles::ParticleStore p = distribute(comm, lattice<3>(12, 1.0), box);
+  p.n_cond.assign(p.n_gas(), 1.0);
+  p.fce.assign(p.n_gas(), 0.0);
+  for (std::size_t i = 0; i < p.n_gas(); ++i)
+    if (p.id[i] % 7 == 0) p.n_cond[i] = 1e5;  // f_N = 2
+  std::vector<std::size_t> active(p.n_gas());
+  for (std::size_t i = 0; i < active.size(); ++i) active[i] = i;
+  hydro::DensityOptions o;
+  o.des_num_ngb = 32;
+  o.max_num_ngb_deviation = 0.05;
+  o.guess_hsml = true;
+  o.own_mass_density = true;
+  o.mfm_neighbour_control = true;
+  const auto st = hydro::compute_density_impl<3, kernels::CubicSpline<3>>(comm, box, p, active, o);
+  long long raised = 0;
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    const bool r = p.id[i] % 7 == 0;
+    raised += r;
+    // h-solver tolerance: 0.05 neighbours, scaled by f_N for the raised ones.
+    EXPECT_NEAR(p.num_ngb[i], r ? 64.0 : 32.0, r ? 0.1 : 0.05) << "ID " << p.id[i];
+  }
+  EXPECT_EQ(st.raised, comm.sum(raised));
 }

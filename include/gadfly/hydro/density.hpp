@@ -18,15 +18,18 @@ namespace gadfly::hydro {
 
 /// Settings of one density computation.
 struct DensityOptions {
-  double des_num_ngb = 32;             ///< DesNumNgb, the effective neighbour number N_t
-  double max_num_ngb_deviation = 0.05; ///< Delta N
-  double max_hsml = 0;                 ///< MaxHsml (0: limited only by half the periodic box)
-  double min_hsml = 0;                 ///< lower clamp on H
-  bool guess_hsml = false;             ///< ignore the stored H and start from a density guess
+  double des_num_ngb = 32;              ///< DesNumNgb, the effective neighbour number N_t
+  double max_num_ngb_deviation = 0.05;  ///< Delta N
+  double max_hsml = 0;                  ///< MaxHsml (0: limited only by half the periodic box)
+  double min_hsml = 0;                  ///< lower clamp on H
+  bool guess_hsml = false;              ///< ignore the stored H and start from a density guess
   /// MFM: rho_i = m_i omega_i from the particle's own mass (numerics.md 4.2); SPH (false):
   /// rho_i = sum_j m_j W_ij.
   bool own_mass_density = false;
-  int max_iterations = 150;            ///< numerics.md 2.2 item 7
+  /// MFM (numerics.md 2.3, GIZMO): raise each particle's target N_t and tolerance by f_N from
+  /// its condition number and face-closure error of the last gradient loop (p.n_cond, p.fce).
+  bool mfm_neighbour_control = false;
+  int max_iterations = 150;  ///< numerics.md 2.2 item 7
 };
 
 /// Statistics of one density computation (global over ranks).
@@ -35,6 +38,7 @@ struct DensityStats {
   int iterations = 0;         ///< neighbour-loop passes
   long long evaluations = 0;  ///< particle evaluations summed over passes
   long long at_limit = 0;     ///< particles that stopped at h_min or h_max
+  long long raised = 0;       ///< particles whose target was raised (MFM, f_N > 1)
   double tree_seconds = 0;    ///< wall time of the tree build (this rank)
   double loop_seconds = 0;    ///< wall time of the neighbour loops and h iteration (this rank)
 };

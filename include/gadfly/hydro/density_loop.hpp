@@ -99,6 +99,18 @@ DensitySums density_sums(const tree::Octree<Dim>& tree, const particles::Particl
   return s;
 }
 
+/// MFM neighbour-number factor f_N (numerics.md 2.3, GIZMO) from the condition number and the
+/// face-closure error of the particle's last gradient loop: more neighbours where the
+/// least-squares matrix is poorly conditioned or the faces do not close. At most 2.
+inline double mfm_neighbour_factor(double n_cond, double fce) {
+  constexpr double kDanger = 1e3;        // N_cond^danger (numerics.md 4.3 item 3)
+  constexpr double kC0 = 0.1 * kDanger;  // c_0
+  double f = 1.0;
+  if (n_cond > kC0) f = std::min(2.0, std::sqrt(1.0 + (n_cond - kC0) / kDanger));
+  if (fce > 0.35) f = std::max(f, std::min(fce / 0.35, 2.0));
+  return f;
+}
+
 /// Initial H from a coarse global grid of counts: rank-independent, so the iteration takes the
 /// same path on any number of ranks (numerics.md 2.2 item 1: any positive guess works).
 template <int Dim>
@@ -182,6 +194,16 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
   if (!std::isfinite(hs.h_max)) hs.h_max = 0;
   hs.max_iterations = opts.max_iterations;
 
+  // Per-particle target factor (MFM, numerics.md 2.3): from the stored N_cond and FCE of the
+  // last gradient loop, fixed during this loop (they are re-measured only after it, so GIZMO's
+  // hysteresis against a condition number that jumps within the iteration is not needed).
+  std::vector<double> f_n(active.size(), 1.0);
+  if (opts.mfm_neighbour_control && p.n_cond.size() >= n_gas && p.fce.size() >= n_gas) {
+    for (std::size_t k = 0; k < active.size(); ++k) {
+      f_n[k] = detail::mfm_neighbour_factor(p.n_cond[active[k]], p.fce[active[k]]);
+      if (f_n[k] > 1.0) ++stats.raised;
+    }
+  }
   std::vector<HIterState> state(active.size());
   std::vector<DensitySums> sums(active.size());
   std::vector<std::size_t> todo(active.size());  // positions in `active` still iterating
@@ -223,7 +245,10 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
       // Grad-h factor of the number-density constraint (numerics.md 2.1); 1 if degenerate.
       const double denom = 1.0 + H * s.domega_dh / (Dim * s.omega);
       const double f_tilde = denom > 0.1 ? 1.0 / denom : 1.0;
-      const HStatus st = h_solver_step(hs, state[k], H, n_eff, f_tilde);
+      HSolverSettings hsk = hs;
+      hsk.target *= f_n[k];
+      hsk.tolerance *= f_n[k];
+      const HStatus st = h_solver_step(hsk, state[k], H, n_eff, f_tilde);
       if (st == HStatus::Continue) {
         p.hsml[i] = H;
         next.push_back(k);
@@ -249,6 +274,7 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
   stats.loop_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_tree).count();
   stats.at_limit = comm.sum(stats.at_limit);
+  stats.raised = comm.sum(stats.raised);
   stats.evaluations = comm.sum(stats.evaluations);
 
   // Non-convergence: every rank learns the list and throws the same error.

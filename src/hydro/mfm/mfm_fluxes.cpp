@@ -133,6 +133,7 @@ MfmSettings read_mfm_settings(const params::ParameterSet& p) {
   s.pair.gamma = p.get_double("GammaAdiabatic");
   s.pair.entropic_switch = p.get_int("MfmEntropicSwitch") != 0;
   s.dual_energy_eta = p.get_double("MfmDualEnergyEta");
+  s.neighbour_control = p.get_int("MfmNeighbourControl") != 0;
   s.wake_factor = p.get_double("WakeUpFactor");
   s.max_bin_delta = static_cast<int>(p.get_int("TimeBinNeighbourMaxDelta"));
   // numerics.md 4.6.1 and 0.1: d_i = max(H_i, r_max), no overshoot by default. GIZMO's
