@@ -15,8 +15,8 @@ namespace gadfly::hydro::mfm {
 /// Neighbour lists of this rank's active particles, filled by the gradient loop's symmetric walk
 /// (all j != i with r_ij < max(H_i, H_j), in walk order) and read by the AREPO/TVD limiter pass
 /// and the flux loop of the same sync point: positions and H do not change in between, so the
-/// flux loop visits exactly the pairs, in the order, a fresh walk would (bitwise-equal results)
-/// and saves one tree walk per active particle. Queries imported from other ranks still walk.
+/// flux loop visits exactly the pairs, in the order, a fresh walk would, with dx and r2 from the
+/// same arithmetic, and saves one tree walk per active particle. Queries imported from other ranks still walk.
 /// Memory: 4 bytes per pair, about 180 bytes per active particle with 32 neighbours in 3D.
 struct NeighbourLists {
   IntTime time = -1;                 ///< sync point of the lists (-1: none)
@@ -31,9 +31,8 @@ struct NeighbourLists {
 };
 
 /// Call f(j, dx, r2) for the pairs of a query: from the list of target `slot` when use_list
-/// (dx = x - x_j to the nearest image of the run's box (wrap), components >= D zero, exactly as the
-/// walk computes it, so the visits are bitwise those of the walk), else by the symmetric walk of
-/// the tree.
+/// (dx = x - x_j to the nearest image of the run's box (wrap), components >= D zero, as the walk
+/// computes it), else by the symmetric walk of the tree.
 template <int D, class F>
 void for_each_listed_or_walk(const tree::Octree<D>& tree, const tree::PeriodicWrap& wrap,
                              const NeighbourLists& lists, bool use_list, std::uint32_t slot,
