@@ -16,8 +16,9 @@ namespace gadfly::hydro::mfm {
 /// (all j != i with r_ij < max(H_i, H_j), in walk order) and read by the AREPO/TVD limiter pass
 /// and the flux loop of the same sync point: positions and H do not change in between, so the
 /// flux loop visits exactly the pairs, in the order, a fresh walk would, with dx and r2 from the
-/// same arithmetic, and saves one tree walk per active particle. Queries imported from other ranks still walk.
-/// Memory: 4 bytes per pair, about 180 bytes per active particle with 32 neighbours in 3D.
+/// same arithmetic, and saves one tree walk per active particle. Queries imported from other ranks
+/// still walk. Memory: 4 bytes per pair, about 180 bytes per active particle with 32 neighbours in
+/// 3D.
 struct NeighbourLists {
   IntTime time = -1;                 ///< sync point of the lists (-1: none)
   std::size_t n_gas = 0;             ///< local gas count they were built for
