@@ -59,9 +59,7 @@ class Simulation {
   void report_mfm_counters(bool final_report);
 
   /// Phases of cpu.txt, in the order of the timer names given in the constructor.
-  enum Phase : std::size_t {
-    kDomain, kTreeBuild, kDensity, kHydro, kDrift, kTimeline, kIo, kLogs
-  };
+  enum Phase : std::size_t { kDomain, kTreeBuild, kDensity, kHydro, kDrift, kTimeline, kIo, kLogs };
 
   // --- helpers ----------------------------------------------------------------------
   void prepare_output_dir();
@@ -77,12 +75,12 @@ class Simulation {
   RunSettings settings_;
   DensitySettings density_settings_;
   hydro::sph::SphSettings sph_settings_;
-  hydro::mfm::MfmSettings mfm_settings_;    ///< read in MFM builds only
-  hydro::mfm::MfmCounters mfm_counters_;    ///< MFM safeguards of the current step
-  hydro::mfm::NeighbourLists mfm_lists_;    ///< gradient loop -> flux loop, one sync point
-  hydro::mfm::MfmCounters mfm_totals_;      ///< MFM safeguards of the run
-  double exchange_energy_error_ = 0;        ///< MFM: relative energy change of this exchange
-  double max_exchange_energy_error_ = 0;    ///< MFM: largest of the run
+  hydro::mfm::MfmSettings mfm_settings_;  ///< read in MFM builds only
+  hydro::mfm::MfmCounters mfm_counters_;  ///< MFM safeguards of the current step
+  hydro::mfm::NeighbourLists mfm_lists_;  ///< gradient loop -> flux loop, one sync point
+  hydro::mfm::MfmCounters mfm_totals_;    ///< MFM safeguards of the run
+  double exchange_energy_error_ = 0;      ///< MFM: relative energy change of this exchange
+  double max_exchange_energy_error_ = 0;  ///< MFM: largest of the run
   double courant_fac_ = 0.15;
   bool overwrite_;
 
@@ -97,14 +95,14 @@ class Simulation {
   double segment_begin_ = 0, segment_end_ = 0;
   time::Timeline timeline_{0, 0};
   IntTime ti_current_ = 0;
-  int next_output_ = 0;        ///< index in the schedule of the next snapshot
-  int snapshot_number_ = 0;    ///< NNN of the next snapshot file
+  int next_output_ = 0;      ///< index in the schedule of the next snapshot
+  int snapshot_number_ = 0;  ///< NNN of the next snapshot file
   double last_snapshot_time_ = -1e300;
   bool wrote_any_snapshot_ = false;
   long long step_ = 0;
-  long long wake_ups_ = 0;       ///< wake-ups at the current sync point
-  int next_statistics_ = 0;      ///< index of the next energy.txt entry
-  bool gas_initialised_ = false; ///< entropic function set from the ICs' u
+  long long wake_ups_ = 0;        ///< wake-ups at the current sync point
+  int next_statistics_ = 0;       ///< index of the next energy.txt entry
+  bool gas_initialised_ = false;  ///< entropic function set from the ICs' u
   bool has_smoothing_lengths_ = false;
   double wall_start_ = 0;
   double last_step_wall_ = 0;

@@ -26,10 +26,10 @@ namespace gadfly::hydro::mfm {
 
 /// Run-time settings of the MFM scheme.
 struct MfmSettings {
-  PairSettings pair;              ///< gamma, face limiter, entropic switch
-  double dual_energy_eta = 1e-3;  ///< MfmDualEnergyEta (Bryan et al. 1995 eta_1)
-  double wake_factor = 4.1;       ///< WakeUpFactor (0: no wake-ups)
-  int max_bin_delta = 2;          ///< TimeBinNeighbourMaxDelta
+  PairSettings pair;               ///< gamma, face limiter, entropic switch
+  double dual_energy_eta = 1e-3;   ///< MfmDualEnergyEta (Bryan et al. 1995 eta_1)
+  double wake_factor = 4.1;        ///< WakeUpFactor (0: no wake-ups)
+  int max_bin_delta = 2;           ///< TimeBinNeighbourMaxDelta
   bool neighbour_control = false;  ///< MfmNeighbourControl (numerics.md 2.3)
   // Stage-1 (GIZMO cell) limiter variant, numerics.md 4.6.1 (MfmSlopeLimiterTolerance): the
   // overshoot s, a factor on alpha_lim, and whether d_i = max(H_i, r_max) (else H_i).
