@@ -58,6 +58,20 @@ function(gadfly_regression)
   endif()
 endfunction()
 
+# gadfly_summary_check(NAME name SUMMARIES json... ASSERTS ... LABELS ... FIXTURES ...): a target
+# asserted on the summary JSON of finished run tests (check_summaries.py: every assertion in
+# every file), no run of its own; FIXTURES are the run tests' FIXTURES_SETUP names.
+function(gadfly_summary_check)
+  cmake_parse_arguments(S "" "NAME" "SUMMARIES;ASSERTS;LABELS;FIXTURES" ${ARGN})
+  set(args)
+  foreach(a ${S_ASSERTS})
+    list(APPEND args --assert ${a})
+  endforeach()
+  add_test(NAME ${S_NAME}
+           COMMAND ${Python3_EXECUTABLE} ${GADFLY_REG_DIR}/check_summaries.py ${S_SUMMARIES} ${args})
+  set_tests_properties(${S_NAME} PROPERTIES LABELS "${S_LABELS}" FIXTURES_REQUIRED "${S_FIXTURES}")
+endfunction()
+
 # 1. Density of a 16^3 cubic lattice (rho = 1) on 1, 2 and 3 ranks. The tolerances are those
 #    of the cubic spline M4: the other kernels have other lattice errors.
 if(GADFLY_KERNEL STREQUAL "CUBIC")

@@ -13,7 +13,7 @@
 #
 # Labels: extreme (the suite, ~2 min of CPU on 2 cores), slow (heavier variants),
 # known-failure (targets the current MFM misses, checked on the summary JSON of a run test
-# with tests/regression_hydro/summary_check.py; run with -L known-failure, exclude with
+# with tests/regression/check_summaries.py; run with -L known-failure, exclude with
 # -LE known-failure). "measured X" = value on this build (x86-64, GCC, Release).
 if(NOT COMMAND gadfly_regression)
   message(STATUS "regression_extreme: tests/regression not configured (needs a 3D build), skipped")
@@ -52,22 +52,15 @@ endfunction()
 # of run test OF (no run of its own).
 function(extreme_known_failure)
   cmake_parse_arguments(K "FIXED" "NAME;OF;LABEL" "ASSERTS" ${ARGN})
-  set(args)
-  foreach(a ${K_ASSERTS})
-    list(APPEND args --assert ${a})
-  endforeach()
   string(REPLACE "." "_" fixture ${K_OF})
-  add_test(NAME extreme.${K_NAME}
-           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/regression_hydro/summary_check.py
-                   ${B}/${K_OF}.json ${args})
   # FIXED: the target is met now (it was a known failure when the test was written).
   if(K_FIXED)
     set(labels "${K_LABEL}")
   else()
     set(labels "${K_LABEL};known-failure")
   endif()
-  set_tests_properties(extreme.${K_NAME} PROPERTIES LABELS "${labels}"
-                       FIXTURES_REQUIRED extreme_${fixture})
+  gadfly_summary_check(NAME extreme.${K_NAME} SUMMARIES ${B}/${K_OF}.json ASSERTS ${K_ASSERTS}
+                       LABELS ${labels} FIXTURES extreme_${fixture})
 endfunction()
 
 # ---------------------------------------------------------------------------------------

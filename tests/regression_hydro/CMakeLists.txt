@@ -60,14 +60,8 @@ endfunction()
 # of a run test (no run of its own); label known-failure (+ the run's label).
 function(known_failure)
   cmake_parse_arguments(K "" "NAME;SUMMARY;FIXTURE;LABEL" "ASSERTS" ${ARGN})
-  set(args)
-  foreach(a ${K_ASSERTS})
-    list(APPEND args --assert ${a})
-  endforeach()
-  add_test(NAME regression_hydro.${K_NAME}
-           COMMAND ${Python3_EXECUTABLE} ${HYDRO_DIR}/summary_check.py ${K_SUMMARY} ${args})
-  set_tests_properties(regression_hydro.${K_NAME} PROPERTIES
-                       LABELS "${K_LABEL};known-failure" FIXTURES_REQUIRED ${K_FIXTURE})
+  gadfly_summary_check(NAME regression_hydro.${K_NAME} SUMMARIES ${K_SUMMARY} ASSERTS ${K_ASSERTS}
+                       LABELS ${K_LABEL} known-failure FIXTURES ${K_FIXTURE})
 endfunction()
 
 # ---------------------------------------------------------------------------------------

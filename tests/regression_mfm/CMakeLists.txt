@@ -87,7 +87,7 @@ function(mfm_test)
 endfunction()
 
 # mfm_summary_check(NAME n FIXTURES f... SUMMARIES json... ASSERTS ... [LABELS l...]): targets
-# checked on the summaries of run tests (check_summaries.py: every assertion in every file),
+# checked on the summaries of run tests (gadfly_summary_check of tests/regression),
 # no run of their own. mfm_known_failure(...): the same with the label known-failure added
 # (a target MFM misses today; LABEL: the run's label, regression or slow).
 function(mfm_summary_check)
@@ -95,14 +95,8 @@ function(mfm_summary_check)
   if(NOT K_LABELS)
     set(K_LABELS regression)
   endif()
-  set(args)
-  foreach(a ${K_ASSERTS})
-    list(APPEND args --assert ${a})
-  endforeach()
-  add_test(NAME regression_mfm.${K_NAME}
-           COMMAND ${Python3_EXECUTABLE} ${MFM_DIR}/check_summaries.py ${K_SUMMARIES} ${args})
-  set_tests_properties(regression_mfm.${K_NAME} PROPERTIES
-                       LABELS "${K_LABELS}" FIXTURES_REQUIRED "${K_FIXTURES}")
+  gadfly_summary_check(NAME regression_mfm.${K_NAME} SUMMARIES ${K_SUMMARIES} ASSERTS ${K_ASSERTS}
+                       LABELS ${K_LABELS} FIXTURES ${K_FIXTURES})
 endfunction()
 function(mfm_known_failure)
   cmake_parse_arguments(K "" "NAME;LABEL" "FIXTURES;SUMMARIES;ASSERTS" ${ARGN})

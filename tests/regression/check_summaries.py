@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
-"""Assert figures in one or more JSON summaries of finished runs (known-failure targets).
+"""Assert figures in one or more JSON summaries of finished runs, so a further target costs no
+run of its own (a ctest fixture; gadfly_summary_check in CMakeLists.txt).
 
-    check_summaries.py A.json [B.json ...] --assert "worst.particle_diff<=1e-8" [--assert ...]
+    check_summaries.py A.json [B.json ...] --assert "wake.energy_rel<=1e-3" [--assert ...]
 
-Every assertion is checked in every file (a missing key fails). Keys are dotted paths, as in
-tests/regression_hydro/summary_check.py (which handles one file).
+Every assertion is checked in every file; keys are dotted paths into the JSON, and a missing
+key or file fails. Used by the hydro, MFM and extreme suites for their known-failure targets.
 """
 
 from __future__ import annotations
