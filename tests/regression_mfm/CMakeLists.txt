@@ -197,44 +197,52 @@ mfm_known_failure(NAME rank_agreement.sod3d FIXTURES mfm_sod3d_std_n16 mfm_sod3d
 # 3. Sedov-Taylor 3D, 32^3 cubic lattice, E = 1 in the 32 central particles, t = 0.05
 #    (R_s = 0.3475), individual steps with the wake-up. Radius of the density peak: numerics.md
 #    8.2 target max(1 H, 0.02 R_s) = H = 0.062 = 0.18 R_s at 32^3: met.
-#    measured: radius_error 0.0594 (0.34 H; SPH 0.0215), edge 0.0336 (SPH 0.051), l1 0.232
-#    (SPH 0.185), peak density 2.17 (SPH 2.07), angular scatter 6.1e-4 (SPH 1.4e-3),
-#    penetration 0.031, energy 1.28e-8 at t_end (history 8.6e-4), particles np1/np2 1.9e-3;
-#    limits: + 25 % (radius, edge, l1), 1.2e-3 (scatter), energy at t_end 3e-8 (+130 %: the
-#    u-floor events, 120 and 152 on np1 and np2, vary from run to run). --max-energy bounds the
-#    energy.txt history, whose rows between full syncs hold the *predicted* state of inactive
-#    particles (not a conserved quantity): measured 1.05e-3 after the net-exchange change ->
-#    2e-3; the conserved energy is asserted at the outputs (--max-energy-output).
+#    measured: radius_error 0.0594 (0.34 H; SPH 0.0215), edge 0.0337 (SPH 0.051), l1 0.233
+#    (SPH 0.185), peak density 2.17 (SPH 2.07), angular scatter 7.1e-4 (SPH 1.4e-3),
+#    penetration 0.031, energy 9.6e-14 / 2.8e-13 (np1 / np2) at t_end (history 1.05e-3),
+#    particles np1/np2 9.8e-13; limits: + 25 % (radius, edge, l1), 1.2e-3 (scatter), energy
+#    at t_end 1e-10 (numerics.md 8.2, B-exact: round-off). --max-energy bounds the energy.txt
+#    history, whose rows between full syncs hold the *predicted* state of inactive particles
+#    (not a conserved quantity): measured 1.05e-3 -> 2e-3; the conserved energy is asserted at
+#    the outputs (--max-energy-output).
 mfm_test(NAME sedov3d.n32 DRIVER ${HYDRO_DRIVERS}/sedov.py DIM 3 TIMEOUT 900
          FIXTURES_SETUP mfm_sedov3d_n32
-         CASE_ARGS --max-energy-output 3e-8
+         CASE_ARGS --max-energy-output 1e-10
          ARGS --dim 3 --n 32 --t-end 0.05 --max-energy 2e-3 --max-radius-error 0.075
               --max-edge-error 0.042 --max-l1-density 0.29 --max-angular-scatter 1.2e-3
               --particle-rtol 0.02)
-#    Energy to round-off (numerics.md 8.2, B-exact: < 1e-10) at t_end: missed. The u floor
-#    (never lose more than half of u in one exchange, numerics.md 4.11) fires in 3 steps (with
-#    the dual-energy switch in two: kinetic-dominated gas) and changes the energy by design. measured 1.28e-8
-#    at t_end; the exchange error of the steps without u floor / dual energy is 1e-13, of the
-#    three steps with them up to 8.0e-9.
-mfm_known_failure(NAME sedov3d.n32.energy FIXTURES mfm_sedov3d_n32
+#    Energy to round-off in every step (numerics.md 8.2, B-exact: < 1e-10), with the safeguards
+#    exercised: the u floor (never lose more than half of u in one exchange, numerics.md 4.11)
+#    and the dual-energy switch fire in the cold, kinetic-dominated gas that the blast sweeps up
+#    (measured 96 and 72 events on np1 and np2); the neighbours of each such particle give back
+#    the energy it created (mfm_fluxes.cpp, return_safeguard_energy), so the largest exchange
+#    error is 1.3e-13 (it was 9.5e-9 before the return). No return may be capped (a neighbour's
+#    own u-half floor), or the energy would not be exact.
+mfm_summary_check(NAME sedov3d.n32.energy FIXTURES mfm_sedov3d_n32
                   SUMMARIES ${B}/sedov3d.n32.mfm.json
-                  ASSERTS "worst.energy_output<=1e-10" "worst.exchange_error<=1e-10")
+                  ASSERTS "worst.energy_output<=1e-10" "worst.exchange_error<=1e-10"
+                          "runs.np1.counters.u_floor>=1"
+                          "runs.np1.counters.energy_returned_by_neighbours>=1"
+                          "runs.np1.counters.energy_return_capped<=0"
+                          "runs.np2.counters.energy_return_capped<=0")
 
 # 4. Sedov-Taylor 2D, 64^2, t = 0.06 (R_s = 0.2826), with the wake-up and once more without
 #    it (WakeUpFactor 0; run "nowake", left out of the energy checks).
-#    measured (wake-up): radius_error 0.0355, edge 0.0070, l1 0.146, angular scatter 6.4e-5,
-#    penetration 0, energy 5.6e-14 at t_end (history 3.7e-4), particles np1/np2 5.6e-4;
+#    measured (wake-up): radius_error 0.0355, edge 0.0070, l1 0.146, angular scatter 5.3e-5,
+#    penetration 0, energy 5.8e-14 at t_end (history 2.9e-4), particles np1/np2 3.6e-9;
 #    limits: measured + 25 % (radius, l1), 0.012 (edge), 1.5e-4 (scatter), 0.01 (penetration).
-#    Without the wake-up: scatter x7.6, energy 7.6e-2 at t_end (history 0.21; the u floor and
-#    the dual-energy switch fire 1768 and 1914 times when the shock overruns particles on long
-#    steps), no penetration (MFM's shock stays sharp): asserted ratios >= 3 (scatter) and >= 10
-#    (history energy error).
+#    Without the wake-up: scatter 1.24e-4 (x2.3), energy history 0.30 (the predicted states of
+#    the particles the shock overruns on their long steps; 548 dual-energy and 644 u-floor
+#    events, whose energy the neighbours give back: 6e-14 at t_end), no penetration (MFM's
+#    shock stays sharp): asserted ratios >= 2 (scatter) and >= 10 (history energy error).
+#    Before the safeguard energy was returned, the floor heated the overrun particles (7.6e-2
+#    of E at t_end) and the scatter ratio was 7.6.
 mfm_test(NAME sedov2d.wakeup DRIVER ${HYDRO_DRIVERS}/sedov.py DIM 2 TIMEOUT 300
          FIXTURES_SETUP mfm_sedov2d_wakeup
          CASE_ARGS --exclude-run nowake
          ARGS --dim 2 --n 64 --t-end 0.06 --compare-nowake --max-energy 1e-3
               --max-radius-error 0.045 --max-edge-error 0.012 --max-l1-density 0.18
-              --max-angular-scatter 1.5e-4 --max-penetration 0.01 --min-scatter-ratio 3
+              --max-angular-scatter 1.5e-4 --max-penetration 0.01 --min-scatter-ratio 2
               --min-energy-ratio 10 --particle-rtol 5.6e-3)
 
 # 5. Kelvin-Helmholtz 2D (McNally), 32 per unit length (1547 particles), t = 1.5, 1 rank:
@@ -348,19 +356,21 @@ mfm_test(NAME sod3d.mach1.5.n16 DRIVER ${HYDRO_DRIVERS}/sod.py DIM 3 LABELS slow
               --max-l1-pressure 0.033 --rank-rtol 1e9 --particle-rtol 10)
 # 10. Sedov 3D at 64^3 (262144 particles): radius within max(1 H, 0.02 R_s) = H = 0.089 R_s
 #     and peak density >= 2.5 (numerics.md 8.2, MFM at 64^3); energy at t_end to round-off
-#     (known-failure, as at 32^3: the u floor).
-#     measured (np1): radius_error 0.0185 (0.21 H), peak density 2.66, l1 0.071, edge 0.016,
-#     energy 2.0e-8 at t_end (792 u-floor events; history 5.2e-4); limit 5e-8 (+150 %).
+#     (the safeguards' energy is returned by the neighbours, as at 32^3).
+#     measured (np1, before the return): radius_error 0.0185 (0.21 H), peak density 2.66, l1
+#     0.071, edge 0.016, energy 2.0e-8 at t_end (792 u-floor events; history 5.2e-4).
 #     np1 vs np2: figures 3.3e-4 (radius_error), particles dx/L 0.025, dv/vmax 0.41 (chaotic,
 #     as the 3D Sod tube): --rank-rtol 3.3e-3 (x 10), 1e-4 is rank_agreement.sedov3d.n64.
 mfm_test(NAME sedov3d.n64 DRIVER ${HYDRO_DRIVERS}/sedov.py DIM 3 LABELS slow TIMEOUT 7200
          FIXTURES_SETUP mfm_sedov3d_n64
-         CASE_ARGS --max-energy-output 5e-8
+         CASE_ARGS --max-energy-output 1e-10
          ARGS --dim 3 --n 64 --t-end 0.05 --max-energy 1e-3 --max-radius-error 0.089
               --min-peak-density 2.5 --rank-rtol 3.3e-3 --particle-rtol 10)
-mfm_known_failure(NAME sedov3d.n64.energy FIXTURES mfm_sedov3d_n64 LABEL slow
+mfm_summary_check(NAME sedov3d.n64.energy FIXTURES mfm_sedov3d_n64 LABELS slow
                   SUMMARIES ${B}/sedov3d.n64.mfm.json
-                  ASSERTS "worst.energy_output<=1e-10" "worst.exchange_error<=1e-10")
+                  ASSERTS "worst.energy_output<=1e-10" "worst.exchange_error<=1e-10"
+                          "runs.np1.counters.energy_return_capped<=0"
+                          "runs.np2.counters.energy_return_capped<=0")
 mfm_known_failure(NAME rank_agreement.sedov3d.n64 FIXTURES mfm_sedov3d_n64 LABEL slow
                   SUMMARIES ${B}/sedov3d.n64.mfm.json
                   ASSERTS "worst.rank_error_diff<=1e-4" "worst.particle_diff<=1e-8")

@@ -859,6 +859,24 @@ TEST(MfmExchange, ApplyExchangeConservesAndCountsSafeguards) {
     EXPECT_EQ(th, 0.5);
     EXPECT_EQ(du, -0.5);
   }
+  // What the safeguards created, m (du - du_conserved), is reported for compute_fluxes to take
+  // back from the neighbours: 0 for the conserved form; for the floor above, u fell by 0.5
+  // instead of 10 (the kinetic energy is unchanged: dp = 0), so 9.5 was created.
+  {
+    Vec3 v{0.1, 0, 0};
+    double th = 1, created = -1;
+    mfm::apply_exchange(v, th, 2.0, Vec3{0, 0, 0}, -20, 1e-3, count, &created);
+    EXPECT_DOUBLE_EQ(created, 2.0 * (-0.5 - (-10.0)));
+    th = 1;
+    mfm::apply_exchange(v, th, 2.0, Vec3{0.01, 0, 0}, 0.1, 1e-3, count, &created);
+    EXPECT_EQ(created, 0.0);  // neither safeguard fired
+    // Dual energy alone (v = 10, u = 0.04 as above): created = dE_used - dE = -|dp|^2 / (2m).
+    Vec3 v3{10, 0, 0};
+    double th3 = 0.04;
+    const Vec3 dp{0.01, 0.002, 0};
+    mfm::apply_exchange(v3, th3, 1.0, dp, 0.1, 1e-3, count, &created);
+    EXPECT_NEAR(created, dot(dp, dp) / 2, 1e-15);
+  }
 }
 
 }  // namespace

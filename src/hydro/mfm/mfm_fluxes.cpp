@@ -90,6 +90,93 @@ double energy_of_gas(const particles::ParticleStore& p) {
   return e;
 }
 
+
+// A particle whose dual-energy switch or u floor changed the total energy by `amount`, and the
+// neighbours' weight sum / largest kernel shape (first pass) or its share factor (second).
+struct ReturnQuery {
+  Vec3 pos;
+  double radius;
+  ParticleId id;
+  double factor;  // second pass: amount / weight sum (capped)
+};
+struct ReturnResult {
+  double weight = 0;  // sum_j m_j u_j w(r_kj / H_k)
+  double w_max = 0;   // largest w(r_kj / H_k)
+};
+
+// Give back the energy that the safeguards of this sync point created (or take back what they
+// destroyed) from the neighbours within H_k of each such particle k, in proportion to their
+// thermal energy times the kernel shape: m_j du_j = -amount_k m_j u_j w_kj / sum_l m_l u_l w_kl.
+// The total energy of the exchange is then conserved to round-off (numerics.md 8.2) while each
+// safeguard keeps its particle's u positive; a neighbour never gives more than half of its u
+// (else the rest stays unreturned and is counted).
+void return_safeguard_energy(const mpi::Communicator& comm, const mpi::DomainExtents& extents,
+                             const Box& box, tree::Octree<D>& tree, bool tree_built,
+                             particles::ParticleStore& p, const std::vector<double>& created,
+                             MfmCounters& counters) {
+  const std::size_t n_gas = p.n_gas();
+  std::vector<std::size_t> sources;
+  for (std::size_t k = 0; k < n_gas; ++k)
+    if (created[k] != 0) sources.push_back(k);
+  if (!comm.any(!sources.empty())) return;
+  if (!tree_built) tree.build(p.pos.data(), n_gas, box);
+  const std::vector<double> u0(p.thermal.begin(), p.thermal.begin() + n_gas);
+  std::vector<ReturnResult> sum(n_gas);
+  auto query = [&](std::size_t k, double factor) {
+    return ReturnQuery{p.pos[k], p.hsml[k], p.id[k], factor};
+  };
+  auto shape = [](double r2, double H) {
+    double w, dw;
+    Kernel::eval(std::sqrt(r2) / H, w, dw);
+    return w;
+  };
+  mpi::import_export<ReturnQuery, ReturnResult>(
+      comm, extents, box, sources, [&](std::size_t k) { return query(k, 0.0); },
+      [&](const ReturnQuery& q) {
+        ReturnResult res;
+        tree.for_each_gather(q.pos, q.radius, [&](std::size_t j, const Vec3&, double r2) {
+          if (p.id[j] == q.id) return;
+          const double w = shape(r2, q.radius);
+          res.weight += p.mass[j] * u0[j] * w;
+          res.w_max = std::max(res.w_max, w);
+        });
+        return res;
+      },
+      [&](std::size_t k, const ReturnResult& r) {
+        sum[k].weight += r.weight;
+        sum[k].w_max = std::max(sum[k].w_max, r.w_max);
+      },
+      /*symmetric=*/false);
+  std::vector<double> du(n_gas, 0.0);
+  mpi::import_export<ReturnQuery, ReturnResult>(
+      comm, extents, box, sources,
+      [&](std::size_t k) {
+        const ReturnResult& s = sum[k];
+        double factor = s.weight > 0 ? created[k] / s.weight : 0.0;
+        // A neighbour's relative loss is factor * w <= factor * w_max: at most one half.
+        const bool capped = s.weight > 0 && factor * s.w_max > 0.5;
+        if (capped) factor = 0.5 / s.w_max;
+        if (capped || !(s.weight > 0)) ++counters.energy_unreturned;
+        ++counters.energy_returned;
+        return query(k, factor);
+      },
+      [&](const ReturnQuery& q) {
+        tree.for_each_gather(q.pos, q.radius, [&](std::size_t j, const Vec3&, double r2) {
+          if (p.id[j] != q.id) du[j] -= q.factor * u0[j] * shape(r2, q.radius);
+        });
+        return ReturnResult{};
+      },
+      [](std::size_t, const ReturnResult&) {}, /*symmetric=*/false);
+  for (std::size_t j = 0; j < n_gas; ++j) {
+    if (du[j] == 0) continue;
+    if (u0[j] + du[j] < 0.5 * u0[j]) {  // several sources at once: the floor holds
+      ++counters.energy_unreturned;
+      du[j] = -0.5 * u0[j];
+    }
+    p.thermal[j] += du[j];
+  }
+}
+
 }  // namespace
 
 void MfmCounters::merge(const MfmCounters& o) {
@@ -98,10 +185,12 @@ void MfmCounters::merge(const MfmCounters& o) {
   singular += o.singular;
   dual_energy += o.dual_energy;
   u_floor += o.u_floor;
+  energy_returned += o.energy_returned;
+  energy_unreturned += o.energy_unreturned;
 }
 
 double apply_exchange(Vec3& v, double& u, double m, const Vec3& dp, double dE, double eta,
-                      MfmCounters& counters) {
+                      MfmCounters& counters, double* created) {
   double dke = 0, vdp = 0, v2 = 0;
   for (int d = 0; d < 3; ++d) {
     const double dv = dp[d] / m;
@@ -110,7 +199,8 @@ double apply_exchange(Vec3& v, double& u, double m, const Vec3& dp, double dE, d
     v[d] += dv;
     v2 += v[d] * v[d];
   }
-  double du = (dE - dke) / m;  // conserved form: m u + m v^2 / 2 changes by exactly dE
+  const double du_conserved = (dE - dke) / m;  // m u + m v^2 / 2 changes by exactly dE
+  double du = du_conserved;
   if (eta > 0 && u + du < eta * (u + du + 0.5 * v2)) {
     // Kinetic-dominated: u from the difference of two large energies is unreliable; use the
     // separately evolved (primitive-rate) change (Bryan et al. 1995; numerics.md 4.11).
@@ -125,6 +215,7 @@ double apply_exchange(Vec3& v, double& u, double m, const Vec3& dp, double dE, d
     du = -0.5 * u;
   }
   u += du;
+  if (created) *created = du == du_conserved ? 0.0 : m * (du - du_conserved);
   return du;
 }
 
@@ -290,6 +381,7 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
       },
       /*symmetric=*/true);
 
+  std::vector<double> created(n_gas, 0.0);  // energy a safeguard added at each particle
   // Apply the net exchange of this sync point to every particle that took part. The prepaid
   // part is booked as momentum and total specific energy, so that the synchronised state
   // (finish_step) holds exactly the energy paid up to now.
@@ -297,10 +389,13 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
     const Exchange& e = exchange[k];
     if (e.dE == 0 && e.dp[0] == 0 && e.dp[1] == 0 && e.dp[2] == 0 && e.dE_prepaid == 0) continue;
     const double m = p.mass[k];
-    apply_exchange(p.vel[k], p.thermal[k], m, e.dp, e.dE, eta, local);
+    apply_exchange(p.vel[k], p.thermal[k], m, e.dp, e.dE, eta, local, &created[k]);
     for (int d = 0; d < 3; ++d) p.prepaid_vel[k][d] += e.dp_prepaid[d] / m;
     p.prepaid_thermal[k] += e.dE_prepaid / m;
   }
+
+  return_safeguard_energy(comm, extents, box, tree, !have_lists || comm.size() > 1, p, created,
+                          local);
 
   // Every rank learns about failed pairs and stops with the same dump (numerics.md 4.9.5).
   const std::vector<FailedPair> all = comm.allgatherv(failures);
@@ -328,6 +423,8 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
                        local.pair.zero_faces,
                        local.dual_energy,
                        local.u_floor,
+                       local.energy_returned,
+                       local.energy_unreturned,
                        local.pair.chain.calls,
                        local.pair.chain.vacuum_precheck,
                        local.pair.chain.hllc_simple_bad,
@@ -351,6 +448,8 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
                           &tot.pair.zero_faces,
                           &tot.dual_energy,
                           &tot.u_floor,
+                          &tot.energy_returned,
+                          &tot.energy_unreturned,
                           &tot.pair.chain.calls,
                           &tot.pair.chain.vacuum_precheck,
                           &tot.pair.chain.hllc_simple_bad,

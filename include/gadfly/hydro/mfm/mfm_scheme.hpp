@@ -7,7 +7,9 @@
 /// Thermal variable: the specific internal energy u (ParticleStore::thermal). Every exchange
 /// changes u by (dE - dKE) / m with dKE the exact change of the kinetic energy, i.e. the
 /// conserved form E = m u + m v^2 / 2 of numerics.md 4.11 evolved through u, with the dual-
-/// energy switch and GIZMO's floor u >= u_old / 2, both counted.
+/// energy switch and GIZMO's floor u >= u_old / 2, both counted; the energy either of them
+/// adds or removes is given back by the particle's neighbours in the same sync point, so that
+/// the exchange conserves total energy to round-off.
 #pragma once
 
 #include <cstddef>
@@ -48,6 +50,8 @@ struct MfmCounters {
   std::uint64_t singular = 0;     ///< singular matrices (B = 0, SPH-like faces)
   std::uint64_t dual_energy = 0;  ///< exchanges that used the primitive-rate u update
   std::uint64_t u_floor = 0;      ///< exchanges whose u was held at u_old / 2 (GIZMO floor)
+  std::uint64_t energy_returned = 0;    ///< particles whose safeguard energy the neighbours took
+  std::uint64_t energy_unreturned = 0;  ///< of those, not in full (a neighbour's u-half cap)
   void merge(const MfmCounters& o);
 };
 
@@ -86,8 +90,10 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
 /// v += dp / m and u += (dE - dKE) / m, dKE = (v + dv / 2) . dp the exact kinetic-energy
 /// change; where u would fall below eta (u + v^2/2) the primitive-rate change (dE - v . dp) / m
 /// is used instead (dual energy), and u never drops below half its old value (GIZMO floor).
-/// Returns the change of u. Exposed for the conservation unit tests.
+/// Returns the change of u; *created (if given) receives the energy the safeguards added,
+/// m (du - du_conserved), which compute_fluxes takes back from the neighbours.
+/// Exposed for the conservation unit tests.
 double apply_exchange(Vec3& v, double& u, double m, const Vec3& dp, double dE, double eta,
-                      MfmCounters& counters);
+                      MfmCounters& counters, double* created = nullptr);
 
 }  // namespace gadfly::hydro::mfm
