@@ -7,8 +7,8 @@
 # its problem's figures (extreme_common.py): no NaN/inf in any snapshot field, rho, P, u > 0
 # everywhere, the "MFM totals" safeguard counters parsed and printed (singular matrices and
 # zero-velocity retries asserted zero, plus the ones each test names), particle masses
-# bitwise, momentum to 1e-12, energy to 1e-12 unless a dual-energy or u-floor event fired --
-# then bounded by the measured value with the margin stated below. A missing executable makes
+# bitwise, momentum to 1e-12, energy to 1e-12 (the energy of dual-energy and u-floor events is
+# given back by the neighbours; only a capped return would fall back to --max-energy). A missing executable makes
 # the test "skipped" (exit 77) with the command that builds it.
 #
 # Labels: extreme (the suite, ~2 min of CPU on 2 cores), slow (heavier variants),
@@ -66,10 +66,11 @@ endfunction()
 # ---------------------------------------------------------------------------------------
 # 1. Sod tube at shock Mach 1000, 1D (900 particles, gamma 5/3, P_L/P_R = 6.4e6, t = 0.15,
 #    MaxSizeTimestep = t_end). Shock within 2 post-shock spacings (5e-3; measured offset
-#    8.4e-4), plateau P*, u* within 2 % (measured 4e-4, 1e-4). The u floor fires 4 times
-#    (the cold pre-shock gas hit by the shock): energy measured 2.7e-9 -> bound 3e-8.
+#    8.4e-4), plateau P*, u* within 2 % (measured 1.4e-4, 1.5e-4). The u floor fires 4 times
+#    (the cold pre-shock gas hit by the shock), its energy returned: energy 5.9e-16 (2.7e-9
+#    before the return).
 extreme_test(NAME sod1d_mach1000 SCRIPT sod_mach.py
-             ARGS --npart 900 --mach 1000 --max-energy 3e-8 --max-plateau-error 0.02
+             ARGS --npart 900 --mach 1000 --max-plateau-error 0.02
                   --expect-zero exact_bad first_order_retries dual_energy)
 
 # 2. Toro test 2 ("123"), 1D, 800 particles in [0, 2], t = 0.15. Measured: min rho 0.0343
@@ -116,19 +117,21 @@ extreme_known_failure(FIXED NAME coldflow2d.default_heating OF coldflow2d LABEL 
 
 # 5. Noh implosion, 2D 80^2 in [0, 2)^2, t = 0.6, MaxSizeTimestep 0.01. Measured: median
 #    post-shock rho 15.25 (-4.7 %; target 10 %), shock 1.2 post-shock spacings outside t/3,
-#    pre-shock rho +0.3 %, sector scatter 1.4e-4. The dual-energy switch fires in the cold
-#    inflow (3.1e6 events): energy measured 9.9e-7 -> bound 1e-5.
+#    pre-shock rho +0.3 %, sector scatter 4.8e-5. The dual-energy switch fires in the cold
+#    inflow (383,586 events), its energy returned: energy 0 at the outputs, exchange 4.6e-14
+#    (9.9e-7 before the return).
 extreme_test(NAME noh2d SCRIPT noh.py TIMEOUT 400
              ARGS --dim 2 --n 80 --t-end 0.6 --max-post-density-error 0.10 --max-shock-error 2
-                  --max-pre-density-error 0.02 --max-sector-scatter 2e-3 --max-energy 1e-5
+                  --max-pre-density-error 0.02 --max-sector-scatter 2e-3
                   --expect-zero exact_bad u_floor)
 
 # 6. Deep time bins, 1D (392 particles: hot core 1e4 times denser than the cold ambient, CFL
 #    steps 1e8 apart). Measured: 22 bins occupied at once (39..60, span 21) for 74 sync
-#    points, 7362 wake-ups; u floor 4 and dual energy 2 events: energy 4.2e-8 -> bound 5e-7.
+#    points, 7386 wake-ups; u floor 4 and dual energy 2 events, returned: energy 0 (4.2e-8
+#    before the return).
 #    Mirror asymmetry of rho 3.1e-4 -> guard 3e-3 (target: known failure below).
 extreme_test(NAME deepbins1d SCRIPT deepbins.py
-             ARGS --t-end 0.1 --min-bins 20 --min-span 19 --min-woken 100 --max-energy 5e-7
+             ARGS --t-end 0.1 --min-bins 20 --min-span 19 --min-woken 100
                   --max-asymmetry 3e-3 --expect-zero exact_bad)
 # Fixed by the order-independent net exchange.
 extreme_known_failure(FIXED NAME deepbins1d.mirror_symmetry OF deepbins1d LABEL extreme
@@ -138,7 +141,8 @@ extreme_known_failure(FIXED NAME deepbins1d.mirror_symmetry OF deepbins1d LABEL 
 # Slow: heavier variants (minutes each).
 # 7. Noh 2D at 128^2 (2 ranks; measured: post-shock rho 15.52 (-3.0 %), shock 0.71 post-shock
 #    spacings outside t/3, 1009 steps, 112 s; u floor 22 and dual energy 8.8e6 events:
-#    energy 1.0e-6 -> bound 1e-5) and 3D at 32^3 (spherical, post-shock rho 64; measured
+#    energy 1.0e-6 before their energy was returned; the bound 1e-5 now applies only to capped
+#    returns) and 3D at 32^3 (spherical, post-shock rho 64; measured
 #    51.3, -19.8 % at this coarse resolution -- numerics.md's 10 % is for 64^3 and more --
 #    -> limit 25 %; shock 0.014 = 0.9 post-shock spacings outside; 234 steps, 76 s).
 extreme_test(NAME noh2d.n128 SCRIPT noh.py LABELS "extreme;slow" TIMEOUT 3600

@@ -18,9 +18,11 @@ every extreme test asserts on every run (docs/extremes.md, "common checks"):
   energy.txt constant to MASS_RTOL, momentum |p - p0| / (M v_typ) <= MOM_TOL (both from
   hydro_common); energy |E - E0| / E0 = sum m (u + v^2/2) of every snapshot against the
   ICs (energy.txt rows hold predicted states and are only reported; see
-  :func:`conservation`), to ROUNDOFF_ENERGY when no energy-changing safeguard
-  (dual energy, u floor) fired, else to the test's measured bound (``--max-energy``),
-  and the code's own "largest relative energy error of the flux exchange" likewise.
+  :func:`conservation`), to ROUNDOFF_ENERGY, and the code's own "largest relative energy
+  error of the flux exchange" likewise. The dual-energy switch and the u floor change a
+  particle's energy, but its neighbours give that energy back in the same sync point; only a
+  return cut short by a neighbour's own floor ("energy return capped") leaves a change, and
+  then the test's measured bound (``--max-energy``) applies.
 """
 
 from __future__ import annotations
@@ -67,7 +69,8 @@ ROUNDOFF_ENERGY = 1e-12
 #: zero-velocity retry (the last fall-back before the run aborts; numerics.md 4.9.5).
 ALWAYS_ZERO = ("singular", "zero_velocity_retries")
 #: Counters whose events change the total energy (numerics.md 4.11).
-ENERGY_SAFEGUARDS = ("dual_energy", "u_floor")
+ENERGY_SAFEGUARDS = ("dual_energy", "u_floor")  # reported; their energy is returned
+ENERGY_UNRETURNED = "energy_return_capped"  # the only way left for the energy to change
 
 PRESET = {1: "mfm-1d", 2: "mfm-2d", 3: "mfm"}
 
@@ -319,6 +322,7 @@ def check_conservation(chk: Checker, tag: str, c: Dict[str, object],
     chk.check(c["momentum_rel"] <= MOM_TOL,
               f"{tag}: momentum max |p-p0|/(M v_typ) = {c['momentum_rel']:.2e} <= {MOM_TOL:g}")
     events = sum(int(totals.get(k, 0)) for k in ENERGY_SAFEGUARDS)
+    capped = int(totals.get(ENERGY_UNRETURNED, 0))
     xerr = float(totals.get("exchange_energy_error", math.nan))
     chk.figure(f"{tag}: energy |dE|/E: {c['energy_rel']:.3e} over {c['energy_snapshots']} "
                f"snapshots, {c['energy_rel_end']:.3e} at t_end (energy.txt: "
@@ -326,15 +330,16 @@ def check_conservation(chk: Checker, tag: str, c: Dict[str, object],
                f"{c['energy_txt_full_sync_rows']} full syncs between outputs, "
                f"{c['energy_txt_all_rows']:.3e} over every row; not asserted, see "
                f"docs/extremes.md); flux exchange {xerr:.3e}; "
-               f"energy-changing safeguard events {events}")
-    if events == 0:
-        lim, why = ROUNDOFF_ENERGY, "round-off (no dual-energy / u-floor event)"
+               f"dual-energy/u-floor events {events}, returns capped {capped}")
+    if capped == 0:
+        lim, why = ROUNDOFF_ENERGY, (f"round-off: the energy of the {events} dual-energy/"
+                                     f"u-floor events was returned by the neighbours")
     elif max_energy is not None:
-        lim, why = max_energy, (f"measured bound ({events} dual-energy/u-floor events "
-                                f"change E: docs/extremes.md)")
+        lim, why = max_energy, (f"measured bound ({capped} capped energy returns change E: "
+                                f"docs/extremes.md)")
     else:
-        chk.check(False, f"{tag}: {events} energy-changing safeguard events but no "
-                         f"--max-energy bound given")
+        chk.check(False, f"{tag}: {capped} capped energy returns but no --max-energy bound "
+                         f"given")
         return
     chk.check(c["energy_rel"] <= lim, f"{tag}: energy at the snapshots |dE|/E = "
               f"{c['energy_rel']:.3e} <= {lim:g} ({why})")
