@@ -357,10 +357,13 @@ mfm_test(NAME sod3d.mach1.5.n16 DRIVER ${HYDRO_DRIVERS}/sod.py DIM 3 LABELS slow
 # 10. Sedov 3D at 64^3 (262144 particles): radius within max(1 H, 0.02 R_s) = H = 0.089 R_s
 #     and peak density >= 2.5 (numerics.md 8.2, MFM at 64^3); energy at t_end to round-off
 #     (the safeguards' energy is returned by the neighbours, as at 32^3).
-#     measured (np1, before the return): radius_error 0.0185 (0.21 H), peak density 2.66, l1
-#     0.071, edge 0.016, energy 2.0e-8 at t_end (792 u-floor events; history 5.2e-4).
-#     np1 vs np2: figures 3.3e-4 (radius_error), particles dx/L 0.025, dv/vmax 0.41 (chaotic,
-#     as the 3D Sod tube): --rank-rtol 3.3e-3 (x 10), 1e-4 is rank_agreement.sedov3d.n64.
+#     measured (np1): radius_error 0.0185 (0.21 H), peak density 2.66, l1 0.072, edge 0.016,
+#     energy 4.1e-12 / 2.1e-12 (np1 / np2) at t_end, exchange <= 1.3e-12 (768 u-floor and 168
+#     dual-energy events, returned; 2.0e-8 before the return), history 3.4e-4; 286 steps.
+#     np1 vs np2: figures identical to 4 digits, particles dx/L 6.9e-10, dv/vmax 1.1e-7
+#     (before the return: 3.3e-4 and 0.41 -- the created heat amplified round-off); the
+#     limits are kept: --rank-rtol 3.3e-3, and rank_agreement.sedov3d.n64 (particles 1e-8)
+#     stays a known failure at 1.1e-7.
 mfm_test(NAME sedov3d.n64 DRIVER ${HYDRO_DRIVERS}/sedov.py DIM 3 LABELS slow TIMEOUT 7200
          FIXTURES_SETUP mfm_sedov3d_n64
          CASE_ARGS --max-energy-output 1e-10
