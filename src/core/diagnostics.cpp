@@ -105,27 +105,27 @@ void Simulation::report_mfm_counters(bool final_report) {
                                 ch.zero_velocity_retry + ch.failures + c.pair.primary_fallbacks +
                                 c.dual_energy + c.u_floor + c.singular;
   char buf[768];
-  std::snprintf(buf, sizeof buf,
-                "MFM%s: pairs %llu, SPH-like faces %llu, first-order faces %llu, adiabatic faces "
-                "%llu, regularised matrices %llu, singular %llu; Riemann: solver fall-backs "
-                "%llu, HLLC(a) bad %llu, HLLC(b) bad %llu, PVRS bad %llu, exact bad %llu, "
-                "vacuum pre-check %llu, P* floor %llu, first-order retries %llu, zero-velocity "
-                "retries %llu; dual-energy %llu, u floor %llu, energy returned by neighbours %llu, "
-                "energy return capped %llu; %s energy error of the flux "
-                "exchange %.3e",
-                final_report ? " totals" : (" step " + std::to_string(step_)).c_str(),
-                (unsigned long long)c.pair.pairs, (unsigned long long)c.pair.sph_faces,
-                (unsigned long long)c.pair.first_order_faces,
-                (unsigned long long)c.pair.adiabatic_faces, (unsigned long long)c.regularised,
-                (unsigned long long)c.singular, (unsigned long long)c.pair.primary_fallbacks,
-                (unsigned long long)ch.hllc_simple_bad, (unsigned long long)ch.hllc_einfeldt_bad,
-                (unsigned long long)ch.pvrs_bad, (unsigned long long)ch.exact_bad,
-                (unsigned long long)ch.vacuum_precheck, (unsigned long long)ch.pressure_floor,
-                (unsigned long long)ch.first_order_retry,
-                (unsigned long long)ch.zero_velocity_retry, (unsigned long long)c.dual_energy,
-                (unsigned long long)c.u_floor, (unsigned long long)c.energy_returned,
-                (unsigned long long)c.energy_unreturned, final_report ? "largest relative" : "relative",
-                final_report ? max_exchange_energy_error_ : exchange_energy_error_);
+  std::snprintf(
+      buf, sizeof buf,
+      "MFM%s: pairs %llu, SPH-like faces %llu, first-order faces %llu, adiabatic faces "
+      "%llu, regularised matrices %llu, singular %llu; Riemann: solver fall-backs "
+      "%llu, HLLC(a) bad %llu, HLLC(b) bad %llu, PVRS bad %llu, exact bad %llu, "
+      "vacuum pre-check %llu, P* floor %llu, first-order retries %llu, zero-velocity "
+      "retries %llu; dual-energy %llu, u floor %llu, energy returned by neighbours %llu, "
+      "energy return capped %llu; %s energy error of the flux "
+      "exchange %.3e",
+      final_report ? " totals" : (" step " + std::to_string(step_)).c_str(),
+      (unsigned long long)c.pair.pairs, (unsigned long long)c.pair.sph_faces,
+      (unsigned long long)c.pair.first_order_faces, (unsigned long long)c.pair.adiabatic_faces,
+      (unsigned long long)c.regularised, (unsigned long long)c.singular,
+      (unsigned long long)c.pair.primary_fallbacks, (unsigned long long)ch.hllc_simple_bad,
+      (unsigned long long)ch.hllc_einfeldt_bad, (unsigned long long)ch.pvrs_bad,
+      (unsigned long long)ch.exact_bad, (unsigned long long)ch.vacuum_precheck,
+      (unsigned long long)ch.pressure_floor, (unsigned long long)ch.first_order_retry,
+      (unsigned long long)ch.zero_velocity_retry, (unsigned long long)c.dual_energy,
+      (unsigned long long)c.u_floor, (unsigned long long)c.energy_returned,
+      (unsigned long long)c.energy_unreturned, final_report ? "largest relative" : "relative",
+      final_report ? max_exchange_energy_error_ : exchange_energy_error_);
   if (final_report || serious > 0) log::info(buf);
   if (!final_report) mfm_counters_ = hydro::mfm::MfmCounters{};
 }

@@ -90,7 +90,6 @@ double energy_of_gas(const particles::ParticleStore& p) {
   return e;
 }
 
-
 // A particle whose dual-energy switch or u floor changed the total energy by `amount`, and the
 // neighbours' weight sum / largest kernel shape (first pass) or its share factor (second).
 struct ReturnQuery {

@@ -46,10 +46,10 @@ MfmSettings read_mfm_settings(const params::ParameterSet& p);
 /// Counters of one step, global over ranks after compute_fluxes (never silent).
 struct MfmCounters {
   PairCounters pair;
-  std::uint64_t regularised = 0;  ///< matrices regularised (N_cond >= 1e4, numerics.md 4.3)
-  std::uint64_t singular = 0;     ///< singular matrices (B = 0, SPH-like faces)
-  std::uint64_t dual_energy = 0;  ///< exchanges that used the primitive-rate u update
-  std::uint64_t u_floor = 0;      ///< exchanges whose u was held at u_old / 2 (GIZMO floor)
+  std::uint64_t regularised = 0;        ///< matrices regularised (N_cond >= 1e4, numerics.md 4.3)
+  std::uint64_t singular = 0;           ///< singular matrices (B = 0, SPH-like faces)
+  std::uint64_t dual_energy = 0;        ///< exchanges that used the primitive-rate u update
+  std::uint64_t u_floor = 0;            ///< exchanges whose u was held at u_old / 2 (GIZMO floor)
   std::uint64_t energy_returned = 0;    ///< particles whose safeguard energy the neighbours took
   std::uint64_t energy_unreturned = 0;  ///< of those, not in full (a neighbour's u-half cap)
   void merge(const MfmCounters& o);
