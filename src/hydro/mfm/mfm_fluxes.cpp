@@ -5,6 +5,7 @@
 // a wake-up is never counted twice). Momentum and total energy are therefore exchanged
 // antisymmetrically, to round-off, whatever the bins.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -88,6 +89,31 @@ double energy_of_gas(const particles::ParticleStore& p) {
     e += p.mass[i] * (p.thermal[i] + 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
   }
   return e;
+}
+
+// The counters the flux loop fills, in the order they are reduced over ranks.
+std::array<std::uint64_t*, 20> flux_counter_fields(MfmCounters& c) {
+  auto& ch = c.pair.chain;
+  return {&c.pair.pairs,
+          &c.pair.sph_faces,
+          &c.pair.first_order_faces,
+          &c.pair.adiabatic_faces,
+          &c.pair.primary_fallbacks,
+          &c.pair.zero_faces,
+          &c.dual_energy,
+          &c.u_floor,
+          &c.energy_returned,
+          &c.energy_unreturned,
+          &ch.calls,
+          &ch.vacuum_precheck,
+          &ch.hllc_simple_bad,
+          &ch.hllc_einfeldt_bad,
+          &ch.pvrs_bad,
+          &ch.exact_bad,
+          &ch.pressure_floor,
+          &ch.first_order_retry,
+          &ch.zero_velocity_retry,
+          &ch.failures};
 }
 
 // A particle whose dual-energy switch or u floor changed the total energy by `amount`, and the
@@ -413,52 +439,14 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
     }
     throw RunError(msg);
   }
-  // Global counters (sums over ranks, in a fixed order of fields).
-  std::uint64_t c[] = {local.pair.pairs,
-                       local.pair.sph_faces,
-                       local.pair.first_order_faces,
-                       local.pair.adiabatic_faces,
-                       local.pair.primary_fallbacks,
-                       local.pair.zero_faces,
-                       local.dual_energy,
-                       local.u_floor,
-                       local.energy_returned,
-                       local.energy_unreturned,
-                       local.pair.chain.calls,
-                       local.pair.chain.vacuum_precheck,
-                       local.pair.chain.hllc_simple_bad,
-                       local.pair.chain.hllc_einfeldt_bad,
-                       local.pair.chain.pvrs_bad,
-                       local.pair.chain.exact_bad,
-                       local.pair.chain.pressure_floor,
-                       local.pair.chain.first_order_retry,
-                       local.pair.chain.zero_velocity_retry,
-                       local.pair.chain.failures};
-  constexpr int kN = sizeof c / sizeof c[0];
+  // Global counters (sums over ranks, in the fixed order of flux_counter_fields).
+  const auto src = flux_counter_fields(local);
+  constexpr int kN = static_cast<int>(src.size());
   long long g[kN];
-  for (int k = 0; k < kN; ++k) g[k] = static_cast<long long>(c[k]);
+  for (int k = 0; k < kN; ++k) g[k] = static_cast<long long>(*src[k]);
   comm.allreduce(g, kN, mpi::Op::Sum);
   MfmCounters tot;
-  std::uint64_t* dst[] = {&tot.pair.pairs,
-                          &tot.pair.sph_faces,
-                          &tot.pair.first_order_faces,
-                          &tot.pair.adiabatic_faces,
-                          &tot.pair.primary_fallbacks,
-                          &tot.pair.zero_faces,
-                          &tot.dual_energy,
-                          &tot.u_floor,
-                          &tot.energy_returned,
-                          &tot.energy_unreturned,
-                          &tot.pair.chain.calls,
-                          &tot.pair.chain.vacuum_precheck,
-                          &tot.pair.chain.hllc_simple_bad,
-                          &tot.pair.chain.hllc_einfeldt_bad,
-                          &tot.pair.chain.pvrs_bad,
-                          &tot.pair.chain.exact_bad,
-                          &tot.pair.chain.pressure_floor,
-                          &tot.pair.chain.first_order_retry,
-                          &tot.pair.chain.zero_velocity_retry,
-                          &tot.pair.chain.failures};
+  const auto dst = flux_counter_fields(tot);
   for (int k = 0; k < kN; ++k) *dst[k] = static_cast<std::uint64_t>(g[k]);
   counters.merge(tot);
 
