@@ -84,6 +84,11 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 if(GADFLY_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
+# The Python of scripts/setup.sh (build/venv, made from scripts/requirements.txt) unless one is
+# given: the tests then import exactly what requirements.txt installs.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS ${CMAKE_SOURCE_DIR}/build/venv/bin/python)
+  set(Python3_EXECUTABLE ${CMAKE_SOURCE_DIR}/build/venv/bin/python)
+endif()
 find_package(Python3 COMPONENTS Interpreter)
 
 message(STATUS "gadfly ${PROJECT_VERSION} configuration summary")

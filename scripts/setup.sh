@@ -35,18 +35,24 @@ if ((${#missing[@]})); then
   fi
 fi
 
-# Python: use the first interpreter that has (or can be given) numpy, h5py, matplotlib, pytest.
-PY=python3
-have_py_modules() { "$1" -c "import numpy, h5py, matplotlib, pytest, yt, pynbody" >/dev/null 2>&1; }
-if ! have_py_modules "$PY"; then
-  echo "setup: installing Python packages from scripts/requirements.txt"
-  if ! "$PY" -m pip install -q -r "$ROOT/scripts/requirements.txt" 2>/dev/null; then
-    # Debian's system Python refuses pip (PEP 668): use a virtual environment in build/.
-    VENV="$ROOT/build/venv"
-    [[ -x "$VENV/bin/python" ]] || "$PY" -m venv "$VENV"
-    "$VENV/bin/python" -m pip install -q -r "$ROOT/scripts/requirements.txt"
-    PY="$VENV/bin/python"
-  fi
+# Python: always the virtual environment build/venv, made from scripts/requirements.txt and
+# nothing else (no system site-packages), so that a module missing from the list fails on every
+# machine, not only on a fresh one. It is re-made when requirements.txt changes.
+VENV="${GADFLY_VENV:-$ROOT/build/venv}"
+REQ="$ROOT/scripts/requirements.txt"
+STAMP="$VENV/.requirements.sha256"
+want="$(sha256sum "$REQ" | cut -d' ' -f1)"
+if [[ ! -x "$VENV/bin/python" || "$(cat "$STAMP" 2>/dev/null)" != "$want" ]]; then
+  echo "setup: making the Python environment $VENV from scripts/requirements.txt"
+  rm -rf "$VENV"
+  python3 -m venv "$VENV"
+  "$VENV/bin/python" -m pip install -q --disable-pip-version-check -r "$REQ"
+  echo "$want" >"$STAMP"
 fi
-have_py_modules "$PY" || { echo "setup: Python packages still missing for $PY" >&2; exit 1; }
-echo "$(command -v "$PY" || echo "$PY")"
+# Every distribution named in requirements.txt must import (the names here equal the modules).
+modules="$(sed -e 's/#.*//' -e 's/[<>=!~;[ ].*//' "$REQ" | grep -v '^$' | tr 'A-Z-' 'a-z_' | paste -sd,)"
+"$VENV/bin/python" -c "import $modules" || {
+  echo "setup: $VENV cannot import $modules (rm -rf $VENV and run again)" >&2
+  exit 1
+}
+echo "$VENV/bin/python"

@@ -41,4 +41,8 @@ if(Python3_EXECUTABLE)
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(python.pytest PROPERTIES LABELS "python"
                        ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/scripts:${CMAKE_SOURCE_DIR}/ics")
+  # Every third-party module that a .py file imports is named in scripts/requirements.txt.
+  add_test(NAME python.imports COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_python_imports.py
+                                       --root ${CMAKE_SOURCE_DIR})
+  set_tests_properties(python.imports PROPERTIES LABELS "python")
 endif()
