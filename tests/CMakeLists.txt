@@ -26,7 +26,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regression/CMakeLists.txt)
   add_subdirectory(regression)
   # MFM regressions and the extremes suite run the executables of the mfm presets
   # (build/mfm*/gadfly) from this (SPH, unit-test) build.
-  foreach(sub regression_hydro regression_mfm regression_extreme)
+  foreach(sub regression_hydro regression_mfm regression_extreme regression_configs)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
       add_subdirectory(${sub})
     endif()
@@ -45,4 +45,8 @@ if(Python3_EXECUTABLE)
   add_test(NAME python.imports COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_python_imports.py
                                        --root ${CMAKE_SOURCE_DIR})
   set_tests_properties(python.imports PROPERTIES LABELS "python")
+  # Every key of the parameter schema is read outside src/params (none accepted and ignored).
+  add_test(NAME params.readers COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_parameter_readers.py
+                                       --root ${CMAKE_SOURCE_DIR})
+  set_tests_properties(params.readers PROPERTIES LABELS "python")
 endif()

@@ -65,7 +65,7 @@ void Simulation::write_statistics() {
   const double t = current_time();
   const double every = params_.get_double("TimeBetStatistics");
   const bool due = t >= settings_.time_begin + next_statistics_ * every;
-  const bool all_synchronised = ti_current_ == 0 || ti_current_ == time::kTimelineEnd;
+  const bool all_synchronised = ti_current_ == 0 || ti_current_ == stop_tick();
   if (!due && !all_synchronised) return;
   while (t >= settings_.time_begin + next_statistics_ * every) ++next_statistics_;
   // Kinetic and thermal energy of the state at t (predicted for inactive particles); momentum

@@ -1,5 +1,7 @@
 #include "gadfly/core/run_settings.hpp"
 
+#include <algorithm>
+
 #include "gadfly/hydro/h_solver.hpp"
 #include "gadfly/kernels/kernels.hpp"
 
@@ -21,8 +23,16 @@ RunSettings read_run_settings(const params::ParameterSet& p) {
   s.max_size_timestep = p.get_double("MaxSizeTimestep");
   s.min_size_timestep = p.get_double("MinSizeTimestep");
   if (p.has_value("BoxSize")) s.box_size = p.get_doubles("BoxSize");
+  s.ic_format = static_cast<int>(p.get_int("ICFormat"));
+  s.snap_format = static_cast<int>(p.get_int("SnapFormat"));
+  s.self_gravity = p.get_bool("SelfGravityOn");
   s.domain_imbalance_tolerance = p.get_double("DomainImbalanceTolerance");
+  s.top_node_factor = p.get_double("TopNodeFactor");
+  s.domain_count_slack = p.get_double("DomainCountSlack");
+  s.active_frac_new_decomp = p.get_double("ActivePartFracForNewDomainDecomp");
   s.time_limit_cpu = p.get_double("TimeLimitCPU");
+  s.flush_cpu_time_diff = p.get_double("FlushCpuTimeDiff");
+  s.max_mem_size_mb = p.get_int("MaxMemSize");
   s.units = UnitSystem::from(p.get_double("UnitLength_in_cm"), p.get_double("UnitMass_in_g"),
                              p.get_double("UnitVelocity_in_cm_per_s"),
                              p.get_double("GravityConstantInternal"));
@@ -30,6 +40,19 @@ RunSettings read_run_settings(const params::ParameterSet& p) {
   s.omega_lambda = p.get_double("OmegaLambda");
   s.omega_baryon = p.get_double("OmegaBaryon");
   s.hubble_param = p.get_double("HubbleParam");
+  // Temperatures as specific energies (GADGET-4): InitGasTemp with the ionised mean molecular
+  // weight above 1e4 K and the neutral one below; the MinGasTemp floor always neutral.
+  const double gamma = p.get_double("GammaAdiabatic");
+  s.init_gas_temp = p.get_double("InitGasTemp");
+  if (s.init_gas_temp > 0)
+    s.u_init = specific_energy_of_temperature(
+        s.units, s.init_gas_temp, gamma, primordial_mean_molecular_weight(s.init_gas_temp > 1e4));
+  const double t_min = p.get_double("MinGasTemp");
+  s.u_floor = p.get_double("MinEgySpec");
+  if (t_min > 0)
+    s.u_floor =
+        std::max(s.u_floor, specific_energy_of_temperature(
+                                s.units, t_min, gamma, primordial_mean_molecular_weight(false)));
   return s;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <stdexcept>
 
 #include "gadfly/build_config.hpp"
 #include "gadfly/core/config_info.hpp"
@@ -25,10 +26,18 @@ std::vector<io::Attribute> parameter_attributes(const params::ParameterSet& p) {
     if (!u.has_value) continue;
     switch (u.type) {
       case params::ValueType::Int:
-      case params::ValueType::Bool: out.push_back({u.name, u.int_value}); break;
-      case params::ValueType::Double: out.push_back({u.name, u.double_value}); break;
-      case params::ValueType::String: out.push_back({u.name, u.text}); break;
-      case params::ValueType::DoubleList: out.push_back({u.name, u.doubles}); break;
+      case params::ValueType::Bool:
+        out.push_back({u.name, u.int_value});
+        break;
+      case params::ValueType::Double:
+        out.push_back({u.name, u.double_value});
+        break;
+      case params::ValueType::String:
+        out.push_back({u.name, u.text});
+        break;
+      case params::ValueType::DoubleList:
+        out.push_back({u.name, u.doubles});
+        break;
     }
   }
   return out;
@@ -41,7 +50,9 @@ Simulation::Simulation(const mpi::Communicator& comm, params::ParameterSet param
       settings_(read_run_settings(params_)),
       density_settings_(read_density_settings(params_)),
       overwrite_(overwrite),
-      decomposition_(domain::DomainParams{0.1, settings_.domain_imbalance_tolerance - 1.0}),
+      decomposition_(domain::DomainParams{settings_.domain_count_slack,
+                                          settings_.domain_imbalance_tolerance - 1.0,
+                                          1.0 / settings_.top_node_factor}),
       timers_({"domain", "treebuild", "density", "hydro", "drift", "timeline", "io", "logs"}) {
   sph_settings_ = hydro::sph::read_sph_settings(params_);
   if constexpr (config::kHydro == config::HydroKind::MFM)
@@ -51,9 +62,8 @@ Simulation::Simulation(const mpi::Communicator& comm, params::ParameterSet param
   if constexpr (config::kHydro == config::HydroKind::MFM)
     scheme += " (Riemann " + std::string(config::kRiemannName) + ", limiters " +
               std::string(config::kLimiterName) + ")";
-  log::info("HYDRO: " + scheme + " with the " +
-            std::string(config::kKernelName) + " kernel, DesNumNgb " +
-            std::to_string(density_settings_.des_num_ngb) +
+  log::info("HYDRO: " + scheme + " with the " + std::string(config::kKernelName) +
+            " kernel, DesNumNgb " + std::to_string(density_settings_.des_num_ngb) +
             (params_.get_double("DesNumNgb") > 0 ? "" : " (the kernel's recommended number)"));
   wall_start_ = log::wall_seconds();
   last_step_wall_ = wall_start_;
@@ -66,6 +76,7 @@ void Simulation::read_initial_conditions() {
   io::IcReadOptions opts;
   if (settings_.box_size) opts.box_size = *settings_.box_size;
   opts.dim = kDim;
+  if (settings_.ic_format != 3) throw std::logic_error("ICFormat: only 3 (HDF5) is accepted");
   io::IcData ic = io::read_initial_conditions(comm_, settings_.init_cond_file, opts, particles_);
   box_ = ic.box;
   has_smoothing_lengths_ = ic.has_smoothing_length;
@@ -74,15 +85,16 @@ void Simulation::read_initial_conditions() {
   std::optional<std::string> err;
   const auto& n = ic.header.num_total;
   if (ic.header.entropy_ics)
-    err = settings_.init_cond_file + ": Header/Flag_Entropy_ICs = 1 (InternalEnergy holds the "
+    err = settings_.init_cond_file +
+          ": Header/Flag_Entropy_ICs = 1 (InternalEnergy holds the "
           "entropic function) is not supported yet: expected InternalEnergy as specific energy";
   if (!err && settings_.output_list_on)
     schedule_ = io::OutputSchedule::from_list(settings_.output_list_file, settings_.time_begin,
                                               settings_.time_max);
   else if (!err)
-    schedule_ = io::OutputSchedule::regular(settings_.time_first_snapshot,
-                                            settings_.time_bet_snapshot, settings_.time_begin,
-                                            settings_.time_max);
+    schedule_ =
+        io::OutputSchedule::regular(settings_.time_first_snapshot, settings_.time_bet_snapshot,
+                                    settings_.time_begin, settings_.time_max);
   err = comm_.agree_on_error(err);
   if (err) throw InputError(*err);
 
@@ -94,6 +106,28 @@ void Simulation::read_initial_conditions() {
   if (ic.wrapped_count)
     log::info("READIC: " + std::to_string(ic.wrapped_count) +
               " particle(s) had coordinates outside the periodic box and were wrapped into it");
+  if (settings_.init_gas_temp > 0) {  // GADGET-4: only where the ICs give u = 0
+    long long set = 0;
+    for (std::size_t i = 0; i < particles_.n_gas(); ++i)
+      if (particles_.u[i] == 0) {
+        particles_.u[i] = settings_.u_init;
+        ++set;
+      }
+    log::info("READIC: InitGasTemp " + std::to_string(settings_.init_gas_temp) +
+              " K, u = " + std::to_string(settings_.u_init) + ", given to " +
+              std::to_string(comm_.sum(set)) + " gas particle(s) whose ICs had u = 0");
+  }
+  if (settings_.u_floor > 0) {
+    long long raised = 0;
+    for (std::size_t i = 0; i < particles_.n_gas(); ++i)
+      if (particles_.u[i] < settings_.u_floor) {
+        particles_.u[i] = settings_.u_floor;
+        ++raised;
+      }
+    log::info("READIC: energy floor u_min = " + log::format_g(settings_.u_floor, 17) +
+              " (MinEgySpec, MinGasTemp); " + std::to_string(comm_.sum(raised)) +
+              " gas particle(s) of the ICs raised to it");
+  }
   if (n[0] && !has_smoothing_lengths_)
     log::info("READIC: no SmoothingLength in the ICs: initial guesses from the number density");
   std::ostringstream b;
@@ -114,7 +148,8 @@ void Simulation::prepare_output_dir() {
   if (comm_.is_root()) {
     std::error_code ec;
     if (fs::exists(dir / "restartfiles") && !overwrite_)
-      err = settings_.output_dir + ": holds restart files of an earlier run; starting from the "
+      err = settings_.output_dir +
+            ": holds restart files of an earlier run; starting from the "
             "ICs would overwrite it: resume it, choose another OutputDir, or pass --overwrite";
     else if (fs::exists(dir) && !fs::is_directory(dir))
       err = settings_.output_dir + ": OutputDir exists and is not a directory";
@@ -130,7 +165,8 @@ void Simulation::prepare_output_dir() {
   }
   err = comm_.agree_on_error(err);
   if (err) throw InputError(*err);
-  logs_ = std::make_unique<log::LogFiles>(settings_.output_dir, comm_.is_root(), timers_);
+  logs_ = std::make_unique<log::LogFiles>(settings_.output_dir, comm_.is_root(), timers_,
+                                          settings_.flush_cpu_time_diff);
 }
 
 void Simulation::write_snapshot() {
@@ -140,6 +176,7 @@ void Simulation::write_snapshot() {
   spec.base = settings_.snapshot_base;
   spec.number = snapshot_number_;
   spec.num_files = settings_.num_files_per_snapshot;
+  if (settings_.snap_format != 3) throw std::logic_error("SnapFormat: only 3 (HDF5) is accepted");
   spec.max_concurrent_io = static_cast<int>(params_.get_int("MaxFilesWithConcurrentIO"));
   spec.time = current_time();
   spec.box = box_;

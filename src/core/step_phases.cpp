@@ -30,7 +30,7 @@ void Simulation::start_segment(double t_begin) {
 }
 
 bool Simulation::at_segment_end() const {
-  return ti_current_ == time::kTimelineEnd || timeline_.empty();
+  return ti_current_ == stop_tick() || timeline_.empty();
 }
 
 void Simulation::close_segment() {
@@ -111,9 +111,22 @@ void Simulation::drift_to(IntTime ti) {
 void Simulation::update_domain() {
   log::ScopedTimer t(timers_, kDomain);
   domain::BalanceReport r;
-  if (decomposition_.splits().empty() || decomposition_.needs_rebalance(comm_, particles_))
+  // GADGET-4: the balance is tested (and the decomposition redone) only at sync points where
+  // at least ActivePartFracForNewDomainDecomp of all particles are active.
+  bool test_balance = true;
+  if (settings_.active_frac_new_decomp > 0) {
+    long long counts[2] = {0, static_cast<long long>(particles_.size())};
+    for (std::size_t i = 0; i < particles_.size(); ++i) counts[0] += is_active(i) ? 1 : 0;
+    comm_.allreduce(counts, 2, mpi::Op::Sum);
+    test_balance = counts[0] >= settings_.active_frac_new_decomp * static_cast<double>(counts[1]);
+  }
+  const bool first = decomposition_.splits().empty();
+  if (first || (test_balance && decomposition_.needs_rebalance(comm_, particles_))) {
     r = decomposition_.decompose(comm_, box_, particles_);
-  else
+    if (!first)
+      log::info("DOMAIN: new decomposition at step " + std::to_string(step_) + " (max/mean cost " +
+                std::to_string(r.cost_imbalance) + " after it)");
+  } else
     r = decomposition_.exchange_after_drift(comm_, particles_);
   logs_->domain(step_, current_time(), r.count_imbalance, r.cost_imbalance);
 }
@@ -185,7 +198,7 @@ void Simulation::compute_density() {
 
 void Simulation::assign_time_steps() {
   log::ScopedTimer t(timers_, kTimeline);
-  const bool segment_end = ti_current_ == time::kTimelineEnd;
+  const bool segment_end = ti_current_ == stop_tick();
   const bool limiter = sph_settings_.wake_factor > 0;
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     if (!is_active(i)) continue;
@@ -225,6 +238,11 @@ void Simulation::assign_time_steps() {
     if (gas && limiter && particles_.min_ngb_bin[i] > 0)
       bin = std::min(bin, particles_.min_ngb_bin[i] + sph_settings_.max_bin_delta);
     bin = time::Timeline::aligned_bin(ti_current_, std::max(bin, 1));
+    // A run limit moved the next full sync point before the segment's end: no step may cross it
+    // (stop_tick() is a multiple of every bin up to the largest step, so all land on it).
+    while (stop_tick() < time::kTimelineEnd && bin > 1 &&
+           ti_current_ + (IntTime(1) << bin) > stop_tick())
+      --bin;
     particles_.ti_end_new[i] = ti_current_ + (IntTime(1) << bin);
   }
 }
@@ -293,6 +311,35 @@ void Simulation::finish_step() {
     particles_.ti_end[i] = particles_.ti_end_new[i];
     particles_.ti_wake[i] = -1;
   }
+  if (settings_.u_floor > 0) apply_energy_floor();
+}
+
+void Simulation::apply_energy_floor() {
+  // MinEgySpec / MinGasTemp: the synchronised u of every particle that ended its step is held at
+  // u_min; the prepaid part is unchanged, so the floor acts on the state the next step starts
+  // from (GADGET-4 applies its floor in the kick in the same way). The floor adds energy on
+  // purpose; it is counted and its energy reported, so that conservation checks can subtract it.
+  const double gm1 = sph_settings_.gamma - 1, u_min = settings_.u_floor;
+  double sums[2] = {0, 0};  // events, energy added
+  for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
+    if (particles_.ti_begin[i] != ti_current_ || particles_.u[i] >= u_min) continue;
+    const double du = u_min - particles_.u[i];
+    // MFM evolves u itself; SPH the entropic function A = (gamma - 1) u / rho^(gamma - 1).
+    const double d_thermal = kMfm ? du : du * gm1 / std::pow(particles_.rho[i], gm1);
+    particles_.thermal[i] += d_thermal;
+    particles_.thermal_pred[i] += d_thermal;
+    particles_.u[i] = u_min;
+    sums[0] += 1;
+    sums[1] += particles_.mass[i] * du;
+  }
+  comm_.allreduce(sums, 2, mpi::Op::Sum);
+  if (sums[0] == 0) return;
+  floor_events_ += static_cast<long long>(sums[0]);
+  floor_energy_ += sums[1];
+  log::info("FLOOR: " + std::to_string(static_cast<long long>(sums[0])) +
+            " particle(s) raised to u_min = " + log::format_g(u_min, 17) + ", energy added " +
+            log::format_g(sums[1], 17) + " (run: " + std::to_string(floor_events_) +
+            " events, energy " + log::format_g(floor_energy_, 17) + ")");
 }
 
 }  // namespace gadfly

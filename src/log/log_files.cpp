@@ -13,8 +13,9 @@ std::ofstream open_log(const std::string& dir, const char* name) {
 }
 }  // namespace
 
-LogFiles::LogFiles(const std::string& output_dir, bool is_root, const Timers& timers)
-    : root_(is_root) {
+LogFiles::LogFiles(const std::string& output_dir, bool is_root, const Timers& timers,
+                   double flush_interval)
+    : root_(is_root), flush_interval_(flush_interval), last_flush_(wall_seconds()) {
   if (!root_) return;
   info_ = open_log(output_dir, "info.txt");
   cpu_ = open_log(output_dir, "cpu.txt");
@@ -29,12 +30,22 @@ LogFiles::LogFiles(const std::string& output_dir, bool is_root, const Timers& ti
   domain_ << "# Step Time max/mean(count) max/mean(cost)\n";
 }
 
+void LogFiles::flush_if_due() {
+  const double now = wall_seconds();
+  if (flush_interval_ > 0 && now - last_flush_ < flush_interval_) return;
+  for (std::ofstream* f : {&info_, &cpu_, &domain_, &timebins_, &energy_}) f->flush();
+  last_flush_ = now;
+}
+
 void LogFiles::info(const StepInfo& s) {
   if (!root_) return;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "Sync-Point %lld, Time: %.10g, Redshift: 0, Systemstep: %.6e, "
-                "Nsync-all: %lld, Nsync-hyd: %lld\n", s.step, s.time, s.dt, s.active, s.active_gas);
-  info_ << buf << std::flush;
+  std::snprintf(buf, sizeof buf,
+                "Sync-Point %lld, Time: %.10g, Redshift: 0, Systemstep: %.6e, "
+                "Nsync-all: %lld, Nsync-hyd: %lld\n",
+                s.step, s.time, s.dt, s.active, s.active_gas);
+  info_ << buf;
+  flush_if_due();
 }
 
 void LogFiles::cpu(const StepInfo& s, const Timers& timers, int ranks) {
@@ -50,14 +61,15 @@ void LogFiles::cpu(const StepInfo& s, const Timers& timers, int ranks) {
                   total > 0 ? 100.0 * timers.total_seconds(p) / total : 0.0);
     cpu_ << buf;
   }
-  cpu_ << std::flush;
+  flush_if_due();
 }
 
 void LogFiles::domain(long long step, double time, double count_ratio, double cost_ratio) {
   if (!root_) return;
   char buf[160];
   std::snprintf(buf, sizeof buf, "%lld %.10g %.4f %.4f\n", step, time, count_ratio, cost_ratio);
-  domain_ << buf << std::flush;
+  domain_ << buf;
+  flush_if_due();
 }
 
 void LogFiles::timebins(const StepInfo& s, const std::vector<long long>& all,
@@ -65,8 +77,8 @@ void LogFiles::timebins(const StepInfo& s, const std::vector<long long>& all,
                         double tick_length) {
   if (!root_) return;
   char buf[200];
-  std::snprintf(buf, sizeof buf, "Sync-Point %lld, Time: %.10g, Systemstep: %.6e\n", s.step,
-                s.time, s.dt);
+  std::snprintf(buf, sizeof buf, "Sync-Point %lld, Time: %.10g, Systemstep: %.6e\n", s.step, s.time,
+                s.dt);
   timebins_ << buf;
   int highest = -1;
   for (std::size_t b = 0; b < all.size(); ++b)
@@ -78,7 +90,7 @@ void LogFiles::timebins(const StepInfo& s, const std::vector<long long>& all,
                   gas[b], b == 0 ? 0.0 : tick_length * double(1LL << b));
     timebins_ << buf;
   }
-  timebins_ << std::flush;
+  flush_if_due();
 }
 
 void LogFiles::energy(double time, double e_kin, double e_thermal, const Vec3& p, double mass) {
@@ -86,7 +98,8 @@ void LogFiles::energy(double time, double e_kin, double e_thermal, const Vec3& p
   char buf[320];
   std::snprintf(buf, sizeof buf, "%.12g %.15e %.15e %.15e %.15e %.15e %.15e %.15e\n", time,
                 e_kin + e_thermal, e_kin, e_thermal, p[0], p[1], p[2], mass);
-  energy_ << buf << std::flush;
+  energy_ << buf;
+  flush_if_due();
 }
 
 std::string progress_line(const StepInfo& s) {

@@ -20,9 +20,21 @@ void set_rank(int rank, int size) {
   state().rank = rank;
   state().size = size;
 }
-int rank() { return state().rank; }
-int size() { return state().size; }
-void set_quiet(bool quiet) { state().quiet = quiet; }
+int rank() {
+  return state().rank;
+}
+int size() {
+  return state().size;
+}
+void set_quiet(bool quiet) {
+  state().quiet = quiet;
+}
+
+std::string format_g(double x, int digits) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+  return buf;
+}
 
 void info(const std::string& line) {
   if (state().rank == 0 && !state().quiet) std::cout << line << '\n' << std::flush;

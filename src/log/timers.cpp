@@ -1,5 +1,7 @@
 #include "gadfly/log/timers.hpp"
 
+#include <sys/resource.h>
+
 namespace gadfly::log {
 
 Timers::Timers(std::vector<std::string> phases)
@@ -25,8 +27,13 @@ void Timers::new_step() {
 }
 
 double wall_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double peak_resident_mb() {
+  rusage r{};
+  getrusage(RUSAGE_SELF, &r);
+  return static_cast<double>(r.ru_maxrss) / 1024.0;  // Linux: kB
 }
 
 }  // namespace gadfly::log

@@ -109,6 +109,14 @@ std::string schema_markdown() {
            default_cell(spec) + " | " + (range.empty() ? "" : code(range)) + " | " +
            restart_cell(spec) + " | " + cell(std::string(spec.doc)) + " |\n";
   }
+  out +=
+      "\n## Not implemented yet\n\n"
+      "These GADGET-4 keys are refused by name (the run stops with `key 'X': not implemented "
+      "yet`), because a key that is accepted and then ignored makes a silently different run. "
+      "Each returns with the module that makes it act.\n\n"
+      "| Key | Why it is refused |\n|---|---|\n";
+  for (const auto& [key, why] : detail::not_implemented_keys())
+    out += "| " + code(std::string(key)) + " | " + cell(std::string(why)) + " |\n";
   return out;
 }
 

@@ -3,6 +3,8 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "gadfly/params/parameters.hpp"
@@ -42,6 +44,12 @@ void cross_check(const ParameterSetBuilder& set, const std::string& file,
 /// Why a key from GADGET-2/GADGET-4/GIZMO is not a gadfly key and what to use instead; "" if
 /// the key is not one of those.
 std::string_view foreign_key_hint(std::string_view name);
+
+/// GADGET-4 keys gadfly refuses until the module that makes them act exists: (key, why).
+const std::vector<std::pair<std::string_view, std::string_view>>& not_implemented_keys();
+
+/// Why a key is refused as not implemented yet; "" if it is not one of not_implemented_keys().
+std::string_view not_implemented_reason(std::string_view name);
 
 /// "1 or 3" for the allowed value counts of a DoubleList key.
 std::string count_text(const KeySpec& spec);

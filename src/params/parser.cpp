@@ -327,6 +327,11 @@ ParseResult parse_text(const std::string& text_in, const std::string& file) {
 
     const std::size_t idx = detail::index_of(key);
     if (idx == schema().size()) {
+      if (const std::string_view why = detail::not_implemented_reason(key); !why.empty()) {
+        errors.push_back(at(file, line_no) + ": key '" + key + "': not implemented yet (" +
+                         std::string(why) + "); remove the line");
+        continue;
+      }
       std::string msg = at(file, line_no) + ": unknown key '" + key + "'";
       const std::string_view hint = detail::foreign_key_hint(key);
       const std::string_view near = suggestion(key);

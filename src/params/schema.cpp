@@ -225,12 +225,6 @@ std::vector<KeySpec> build_schema() {
           .ge(0)
           .restart_ok()
           .doc("stop the run if a particle needs a smaller step (0 = never)"),
-      real("ErrTolIntAccuracy", S::Time)
-          .def(0.025)
-          .gt(0)
-          .le(1)
-          .restart_ok()
-          .doc("eta in the gravity time step dt = sqrt(2 eta eps / |a|)"),
       real("WakeUpFactor", S::Time)
           .def(4.1)
           .ge(0)
@@ -274,10 +268,6 @@ std::vector<KeySpec> build_schema() {
           .ge(0)
           .restart_ok()
           .doc("allowed deviation from DesNumNgb (0 = automatic: max(DesNumNgb/640, 0.05))"),
-      real("MinGasHsmlFractional", S::Hydro)
-          .def(0)
-          .ge(0)
-          .doc("smallest smoothing length in units of the gas softening (0 = no minimum)"),
       real("MaxHsml", S::Hydro)
           .def(0)
           .ge(0)
@@ -353,12 +343,21 @@ std::vector<KeySpec> build_schema() {
       real("InitGasTemp", S::Hydro)
           .def(0)
           .ge(0)
-          .doc("initial gas temperature in K, used only where the ICs have zero internal energy"),
+          .doc("initial gas temperature in K, given to the gas particles whose ICs have zero "
+               "internal energy; mean molecular weight of a primordial gas (X = 0.76), fully "
+               "ionised above 1e4 K, neutral below (GADGET-4); 0 = off"),
       real("MinEgySpec", S::Hydro)
           .def(0)
           .ge(0)
           .restart_ok()
-          .doc("floor on the specific internal energy in internal units (0 = none)"),
+          .doc("floor on the specific internal energy in internal units, applied at the end of "
+               "every particle's step and counted in the log (0 = none)"),
+      real("MinGasTemp", S::Hydro)
+          .def(0)
+          .ge(0)
+          .restart_ok()
+          .doc("floor on the gas temperature in K, as a specific energy for neutral primordial "
+               "gas (GADGET-4); the floor is the larger of this and MinEgySpec (0 = none)"),
 
       // Gravity
       flag("SelfGravityOn", S::Gravity)
@@ -388,13 +387,6 @@ std::vector<KeySpec> build_schema() {
           .def(1.0)
           .gt(0)
           .doc("little h: H0 = 100 h km/s/Mpc; enters only the conversion to physical units"),
-      real("Hubble", S::Cosmology)
-          .def(0)
-          .ge(0)
-          .doc("H0 in internal units (0 = computed from the units: 0.1 for kpc/h and km/s)"),
-      flag("ICVelocitiesArePeculiar", S::Cosmology)
-          .def(0)
-          .doc("1 = IC velocities are peculiar a dx/dt (SWIFT); 0 = GADGET's dx/dt / sqrt(a)"),
 
       // Domain
       reals("BoxSize", S::Domain)
@@ -404,16 +396,26 @@ std::vector<KeySpec> build_schema() {
           .doc(
               "periodic box: one side or three sides (unset = from the IC header; 0 there = open)"),
       real("TopNodeFactor", S::Domain)
-          .def(5)
-          .gt(0)
+          .def(32)
+          .ge(1)
           .restart_ok()
-          .doc("top-level tree leaves per rank used to balance the domain decomposition"),
+          .doc("the top-level tree of the decomposition is refined until no leaf holds more than "
+               "1/TopNodeFactor of one rank's share of particles or cost (at least TopNodeFactor "
+               "leaves per rank)"),
       real("ActivePartFracForNewDomainDecomp", S::Domain)
-          .def(0.01)
+          .def(0)
           .ge(0)
           .le(1)
           .restart_ok()
-          .doc("redo the domain decomposition only if at least this fraction is active"),
+          .doc("test the balance (DomainImbalanceTolerance) and redo the decomposition only at "
+               "sync points where at least this fraction of all particles is active (0 = at "
+               "every sync point)"),
+      real("DomainCountSlack", S::Domain)
+          .def(0.1)
+          .ge(0)
+          .restart_ok()
+          .doc("memory ceiling of the decomposition: no rank gets more than (1 + slack) x the "
+               "mean particle count while the cost is balanced"),
       real("DomainImbalanceTolerance", S::Domain)
           .def(1.1)
           .ge(1)
@@ -425,47 +427,21 @@ std::vector<KeySpec> build_schema() {
           .def(1e9)
           .gt(0)
           .restart_ok()
-          .doc("wall-clock limit of this job in s; restart files are written at 85 % of it"),
-      real("CpuTimeBetRestartFile", S::RunControl)
-          .def(1e9)
-          .gt(0)
-          .restart_ok()
-          .doc("wall-clock seconds between periodic restart files"),
+          .doc("wall-clock limit of this job in s: at 85 % of it (GADGET-4) the run goes on to "
+               "the next time all particles are synchronised, writes a final snapshot there and "
+               "stops with exit code 0"),
       real("FlushCpuTimeDiff", S::RunControl)
-          .def(120)
+          .def(0)
           .ge(0)
           .restart_ok()
-          .doc("minimum wall-clock seconds between flushes of the log files"),
+          .doc("least wall-clock seconds between flushes of the log files to disk (0 = after "
+               "every line); they are always flushed when the run ends"),
       integer("MaxMemSize", S::RunControl)
           .def(0)
           .ge(0)
           .restart_ok()
-          .doc("memory limit per rank in MB; exceeding it stops the run (0 = no limit)"),
-
-      // Tree
-      integer("TypeOfOpeningCriterion", S::Tree)
-          .def(1)
-          .one_of({0, 1})
-          .doc(
-              "tree opening criterion: 0 = geometric (ErrTolTheta), 1 = relative (ErrTolForceAcc)"),
-      real("ErrTolTheta", S::Tree)
-          .def(0.7)
-          .gt(0)
-          .le(2)
-          .restart_ok()
-          .doc("opening angle of the geometric criterion (also used on the first step)"),
-      real("ErrTolForceAcc", S::Tree)
-          .def(0.005)
-          .gt(0)
-          .le(1)
-          .restart_ok()
-          .doc("relative force accuracy alpha of the relative criterion"),
-      real("ErrTolThetaMax", S::Tree)
-          .def(1.0)
-          .gt(0)
-          .le(2)
-          .restart_ok()
-          .doc("largest effective opening angle allowed under the relative criterion"),
+          .doc("memory limit per rank in MB: the run stops with an error when a rank's peak "
+               "resident memory exceeds it, checked after every step (0 = no limit)"),
   };
 }
 
@@ -477,6 +453,36 @@ const std::vector<KeySpec>& schema() {
 }
 
 namespace detail {
+
+const std::vector<std::pair<std::string_view, std::string_view>>& not_implemented_keys() {
+  // GADGET-4 keys of physics gadfly does not have yet. Giving one is an error (a key that is
+  // accepted and then ignored is a silently different run); each comes back into the schema
+  // with the module that makes it act.
+  static const std::vector<std::pair<std::string_view, std::string_view>> keys = {
+      {"ErrTolIntAccuracy", "the gravitational time step criterion arrives with self-gravity"},
+      {"TypeOfOpeningCriterion", "the gravity tree arrives with self-gravity"},
+      {"ErrTolTheta", "the gravity tree arrives with self-gravity"},
+      {"ErrTolForceAcc", "the gravity tree arrives with self-gravity"},
+      {"ErrTolThetaMax", "the gravity tree arrives with self-gravity"},
+      {"MinGasHsmlFractional",
+       "it is relative to the gravitational softening, which arrives with "
+       "self-gravity; use MaxHsml for an upper bound"},
+      {"Hubble", "H0 in internal units arrives with comoving integration (cosmology)"},
+      {"ICVelocitiesArePeculiar",
+       "the velocity convention of comoving ICs arrives with comoving "
+       "integration (cosmology)"},
+      {"CpuTimeBetRestartFile",
+       "restart files are not written yet; TimeLimitCPU ends a run with "
+       "a final snapshot"},
+  };
+  return keys;
+}
+
+std::string_view not_implemented_reason(std::string_view name) {
+  for (const auto& [key, why] : not_implemented_keys())
+    if (key == name) return why;
+  return {};
+}
 
 std::size_t index_of(std::string_view name) {
   static const std::unordered_map<std::string_view, std::size_t> index = [] {
@@ -495,7 +501,6 @@ std::string_view foreign_key_hint(std::string_view name) {
       {"PeriodicBoundariesOn", "GADGET-2 key: gadfly makes the box periodic when BoxSize > 0"},
       {"NumFilesWrittenInParallel", "GADGET-2 key: use MaxFilesWithConcurrentIO"},
       {"TreeDomainUpdateFrequency", "GADGET-2 key: use ActivePartFracForNewDomainDecomp"},
-      {"MinGasTemp", "GADGET-2/GIZMO key: use MinEgySpec (a floor on the specific energy)"},
       {"TypeOfTimestepCriterion", "GADGET-2 key without effect: remove it"},
       {"EnergyFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
       {"InfoFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},

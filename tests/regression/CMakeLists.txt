@@ -113,7 +113,27 @@ foreach(group params ics cmdline)
                     LABELS "regression;errors" ARGS --group ${group})
 endforeach()
 
-# 6. Snapshot formats (yt, pynbody, h5py profile, multi-file, output list): tests/formats.
+# 6. Run-control and thermal parameters act (InitGasTemp, MinEgySpec/MinGasTemp, TimeLimitCPU,
+#    MaxMemSize, ActivePartFracForNewDomainDecomp). The 1D cases use the mfm-1d executable
+#    (scripts/test.sh builds it): MFM conserves energy to round-off, which the checks rely on.
+set(GADFLY_RUNCONTROL_MFM1D ${CMAKE_SOURCE_DIR}/build/mfm-1d/gadfly)
+foreach(case initgastemp maxmem)
+  gadfly_regression(NAME regression.run_control.${case} SCRIPT run_control.py NP 2
+                    ARGS --case ${case})
+endforeach()
+foreach(case floor timelimit activefrac)
+  add_test(NAME regression.run_control.${case}
+           COMMAND ${Python3_EXECUTABLE} ${GADFLY_REG_DIR}/run_control.py
+                   --gadfly ${GADFLY_RUNCONTROL_MFM1D} --mpiexec "${GADFLY_REG_MPIEXEC}"
+                   "--mpiexec-flags=${GADFLY_REG_MPIEXEC_FLAGS}" --source-dir ${CMAKE_SOURCE_DIR}
+                   --workdir ${CMAKE_CURRENT_BINARY_DIR}/regression.run_control.${case}
+                   --case ${case})
+  set_tests_properties(regression.run_control.${case} PROPERTIES
+    LABELS regression PROCESSORS 2 TIMEOUT 300
+    ENVIRONMENT "${GADFLY_MPI_ENV};PYTHONPATH=${GADFLY_REG_DIR}:${CMAKE_SOURCE_DIR}/scripts:${CMAKE_SOURCE_DIR}/ics;PYTHONDONTWRITEBYTECODE=1")
+endforeach()
+
+# 7. Snapshot formats (yt, pynbody, h5py profile, multi-file, output list): tests/formats.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/../formats/CMakeLists.txt)
   add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../formats ${CMAKE_CURRENT_BINARY_DIR}/../formats)
 endif()

@@ -269,6 +269,29 @@ TEST(Domain, SplitsDoNotDependOnTheStartingDistribution) {
   EXPECT_EQ(a.id, b.id);
 }
 
+TEST(Domain, TopNodeFactorSetsTheLeavesPerRank) {
+  // TopNodeFactor f (leaf_fraction = 1/f): no top-level leaf holds more than 1/f of one rank's
+  // share, so there are at least f leaves per rank, and a larger f gives more leaves.
+  Communicator comm;
+  const Box box = tube();
+  const std::vector<Global> all = make_globals(box, Layout::Uniform, false, 3000, 11);
+  std::size_t previous = 0;
+  for (double factor : {2.0, 8.0, 32.0}) {
+    ParticleStore s = make_store(comm, all, Start::RoundRobin);
+    DomainParams p;
+    p.leaf_fraction = 1.0 / factor;
+    Decomposition dec(p);
+    const BalanceReport rep = dec.decompose(comm, box, s);
+    check_invariants(comm, all, s, dec);
+    EXPECT_GE(static_cast<double>(rep.n_leaves), factor * comm.size()) << "factor " << factor;
+    const std::uint64_t per_leaf_max = all.size() / (factor * comm.size());
+    for (const auto& leaf : dec.leaves())
+      EXPECT_TRUE(leaf.count <= std::max<std::uint64_t>(1, per_leaf_max) || leaf.size == 1);
+    EXPECT_GT(rep.n_leaves, previous) << "factor " << factor;
+    previous = rep.n_leaves;
+  }
+}
+
 TEST(Domain, CostImbalanceTriggersRebalance) {
   Communicator comm;
   const Box box = tube();

@@ -66,7 +66,6 @@ TEST(ParamsParse, MinimalFileGetsDocumentedDefaults) {
   EXPECT_DOUBLE_EQ(p.get_double("CourantFac"), 0.15);
   EXPECT_DOUBLE_EQ(p.get_double("MaxSizeTimestep"), 0.01);
   EXPECT_DOUBLE_EQ(p.get_double("MinSizeTimestep"), 0.0);
-  EXPECT_DOUBLE_EQ(p.get_double("ErrTolIntAccuracy"), 0.025);
   EXPECT_DOUBLE_EQ(p.get_double("UnitLength_in_cm"), 3.085678e21);
   EXPECT_DOUBLE_EQ(p.get_double("UnitMass_in_g"), 1.989e43);
   EXPECT_DOUBLE_EQ(p.get_double("UnitVelocity_in_cm_per_s"), 1e5);
@@ -78,15 +77,16 @@ TEST(ParamsParse, MinimalFileGetsDocumentedDefaults) {
   EXPECT_FALSE(p.get_bool("SelfGravityOn"));
   EXPECT_EQ(p.get_int("ComovingIntegrationOn"), 0);
   EXPECT_DOUBLE_EQ(p.get_double("HubbleParam"), 1.0);
-  EXPECT_EQ(p.get_int("TypeOfOpeningCriterion"), 1);
-  EXPECT_DOUBLE_EQ(p.get_double("ErrTolTheta"), 0.7);
-  EXPECT_DOUBLE_EQ(p.get_double("ErrTolForceAcc"), 0.005);
-  EXPECT_DOUBLE_EQ(p.get_double("TopNodeFactor"), 5.0);
-  EXPECT_DOUBLE_EQ(p.get_double("ActivePartFracForNewDomainDecomp"), 0.01);
+  EXPECT_DOUBLE_EQ(p.get_double("TopNodeFactor"), 32.0);
+  EXPECT_DOUBLE_EQ(p.get_double("ActivePartFracForNewDomainDecomp"), 0.0);
   EXPECT_DOUBLE_EQ(p.get_double("DomainImbalanceTolerance"), 1.1);
+  EXPECT_DOUBLE_EQ(p.get_double("DomainCountSlack"), 0.1);
   EXPECT_DOUBLE_EQ(p.get_double("TimeLimitCPU"), 1e9);
+  EXPECT_DOUBLE_EQ(p.get_double("FlushCpuTimeDiff"), 0.0);
   EXPECT_EQ(p.get_int("MaxMemSize"), 0);
-  EXPECT_FALSE(p.get_bool("ICVelocitiesArePeculiar"));
+  EXPECT_DOUBLE_EQ(p.get_double("InitGasTemp"), 0.0);
+  EXPECT_DOUBLE_EQ(p.get_double("MinEgySpec"), 0.0);
+  EXPECT_DOUBLE_EQ(p.get_double("MinGasTemp"), 0.0);
   // BoxSize stays unset: the IC header decides.
   EXPECT_FALSE(p.has_value("BoxSize"));
   EXPECT_TRUE(p.get_doubles("BoxSize").empty());
@@ -189,8 +189,8 @@ TEST(ParamsParse, UnknownKeySuggestsTheClosestKey) {
             "run.param:5: unknown key 'TimeBetSnapshots' (did you mean 'TimeBetSnapshot'?)");
   EXPECT_EQ(only_error(parse(kMinimal + "courantfac 0.1\n")),
             "run.param:5: unknown key 'courantfac' (did you mean 'CourantFac'?)");
-  EXPECT_EQ(only_error(parse(kMinimal + "ErrTolThta 0.5\n")),
-            "run.param:5: unknown key 'ErrTolThta' (did you mean 'ErrTolTheta'?)");
+  EXPECT_EQ(only_error(parse(kMinimal + "WakeUpFactr 4\n")),
+            "run.param:5: unknown key 'WakeUpFactr' (did you mean 'WakeUpFactor'?)");
   EXPECT_EQ(
       only_error(parse(kMinimal + "SomethingElseEntirely 1\n")),
       "run.param:5: unknown key 'SomethingElseEntirely' (docs/parameters.md lists every key)");
@@ -213,9 +213,8 @@ TEST(ParamsParse, OutOfRangeNamesLineKeyValueAndRange) {
             "run.param:5: key 'NumFilesPerSnapshot' value '0' out of range: expected value >= 1");
   EXPECT_EQ(only_error(parse(kMinimal + "GammaAdiabatic 1\n")),
             "run.param:5: key 'GammaAdiabatic' value '1' out of range: expected value > 1");
-  EXPECT_EQ(only_error(parse(kMinimal + "TypeOfOpeningCriterion 2\n")),
-            "run.param:5: key 'TypeOfOpeningCriterion' value '2' not allowed: expected one of "
-            "0, 1");
+  EXPECT_EQ(only_error(parse(kMinimal + "ViscositySwitch 3\n")),
+            "run.param:5: key 'ViscositySwitch' value '3' not allowed: expected one of 0, 1, 2");
   EXPECT_EQ(only_error(parse(kMinimal + "MinSizeTimestep -1e-3\n")),
             "run.param:5: key 'MinSizeTimestep' value '-1e-3' out of range: expected value >= 0");
   EXPECT_TRUE(parse(kMinimal + "CourantFac 1\n").ok());  // the upper bound is inclusive
@@ -282,13 +281,13 @@ TEST(ParamsParse, IntegerKeysRefuseNonIntegers) {
 TEST(ParamsParse, FlagsAreZeroOrOne) {
   EXPECT_EQ(only_error(parse(kMinimal + "OutputListOn 2\n")),
             "run.param:5: key 'OutputListOn' value '2' not allowed: expected 0 or 1");
-  EXPECT_EQ(only_error(parse(kMinimal + "ICVelocitiesArePeculiar yes\n")),
-            "run.param:5: key 'ICVelocitiesArePeculiar' value 'yes' is not a number: expected "
+  EXPECT_EQ(only_error(parse(kMinimal + "MfmEntropicSwitch yes\n")),
+            "run.param:5: key 'MfmEntropicSwitch' value 'yes' is not a number: expected "
             "an integer");
-  const ParseResult r = parse(kMinimal + "ICVelocitiesArePeculiar 1\n");
+  const ParseResult r = parse(kMinimal + "MfmEntropicSwitch 0\n");
   ASSERT_TRUE(r.ok()) << all_errors(r);
-  EXPECT_TRUE(r.params.get_bool("ICVelocitiesArePeculiar"));
-  EXPECT_EQ(r.params.get_int("ICVelocitiesArePeculiar"), 1);
+  EXPECT_FALSE(r.params.get_bool("MfmEntropicSwitch"));
+  EXPECT_EQ(r.params.get_int("MfmEntropicSwitch"), 0);
 }
 
 TEST(ParamsParse, UnimplementedPhysicsRefusedWithClearMessage) {
@@ -299,6 +298,24 @@ TEST(ParamsParse, UnimplementedPhysicsRefusedWithClearMessage) {
             "run.param:5: key 'ComovingIntegrationOn' value '1' refused: comoving integration "
             "(cosmology) is not implemented yet; set ComovingIntegrationOn 0");
   EXPECT_TRUE(parse(kMinimal + "SelfGravityOn 0\nComovingIntegrationOn 0\n").ok());
+}
+
+TEST(ParamsParse, KeysNotImplementedYetRefusedByName) {
+  // GADGET-4 keys whose module does not exist yet: refused, never accepted and ignored.
+  EXPECT_EQ(only_error(parse(kMinimal + "ErrTolTheta 0.5\n")),
+            "run.param:5: key 'ErrTolTheta': not implemented yet (the gravity tree arrives with "
+            "self-gravity); remove the line");
+  EXPECT_EQ(only_error(parse(kMinimal + "CpuTimeBetRestartFile 3600\n")),
+            "run.param:5: key 'CpuTimeBetRestartFile': not implemented yet (restart files are not "
+            "written yet; TimeLimitCPU ends a run with a final snapshot); remove the line");
+  for (const char* key :
+       {"ErrTolIntAccuracy", "TypeOfOpeningCriterion", "ErrTolForceAcc", "ErrTolThetaMax",
+        "MinGasHsmlFractional", "Hubble", "ICVelocitiesArePeculiar"}) {
+    const std::string e = only_error(parse(kMinimal + key + " 1\n"));
+    EXPECT_NE(e.find(std::string("key '") + key + "': not implemented yet ("), std::string::npos)
+        << e;
+    EXPECT_EQ(gadfly::params::find_key(key), nullptr);  // not in the schema either
+  }
 }
 
 TEST(ParamsParse, OnlyHdf5Formats) {

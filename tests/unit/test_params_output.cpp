@@ -125,7 +125,7 @@ TEST(ParamsUsedValues, RoundTripGivesTheSameValues) {
                            "OutputDir /scratch/run_1\n"
                            "NumFilesPerSnapshot 8\n"
                            "OutputListFilename times.txt\n"
-                           "TypeOfOpeningCriterion 0\n";
+                           "ViscositySwitch 2\n";
   const gp::ParameterSet p = parse_ok(text);
   const std::string once = gp::format_used_values(p);
   const gp::ParameterSet q = parse_ok(once, "parameters-usedvalues");

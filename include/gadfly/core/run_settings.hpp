@@ -27,8 +27,18 @@ struct RunSettings {
   std::string output_list_file;
   double max_size_timestep = 0, min_size_timestep = 0;
   std::optional<std::vector<double>> box_size;  ///< 1 or 3 values from the file, if given
+  int ic_format = 3, snap_format = 3;           ///< 3 = HDF5, the only formats so far
+  bool self_gravity = false;  ///< SelfGravityOn (0 only, until the gravity module)
   double domain_imbalance_tolerance = 1.1;
-  double time_limit_cpu = 1e9;
+  double top_node_factor = 32;        ///< TopNodeFactor
+  double domain_count_slack = 0.1;    ///< DomainCountSlack
+  double active_frac_new_decomp = 0;  ///< ActivePartFracForNewDomainDecomp
+  double time_limit_cpu = 1e9;        ///< TimeLimitCPU, s
+  double flush_cpu_time_diff = 0;     ///< FlushCpuTimeDiff, s
+  long long max_mem_size_mb = 0;      ///< MaxMemSize per rank (0 = no limit)
+  double init_gas_temp = 0;           ///< InitGasTemp, K (0 = off)
+  double u_init = 0;                  ///< its specific energy (internal units)
+  double u_floor = 0;                 ///< max(MinEgySpec, u(MinGasTemp)), internal units
   UnitSystem units;
   double omega0 = 0, omega_lambda = 0, omega_baryon = 0, hubble_param = 1;
 };

@@ -57,6 +57,8 @@ class Simulation {
   void write_statistics();
   void log_step();
   void report_mfm_counters(bool final_report);
+  void check_run_limits();
+  void apply_energy_floor();
 
   /// Phases of cpu.txt, in the order of the timer names given in the constructor.
   enum Phase : std::size_t { kDomain, kTreeBuild, kDensity, kHydro, kDrift, kTimeline, kIo, kLogs };
@@ -68,6 +70,9 @@ class Simulation {
   /// Earliest end of a step over all ranks; with_new_steps: the active particles' new steps.
   IntTime earliest_step_end(bool with_new_steps) const;
   bool is_active(std::size_t i) const { return particles_.ti_end[i] == ti_current_; }
+  /// Tick at which every particle is synchronised next: the segment's end, or earlier where a
+  /// run limit (TimeLimitCPU) asked the run to stop.
+  IntTime stop_tick() const { return ti_stop_; }
   double current_time() const;
 
   const mpi::Communicator& comm_;
@@ -100,9 +105,13 @@ class Simulation {
   double last_snapshot_time_ = -1e300;
   bool wrote_any_snapshot_ = false;
   long long step_ = 0;
-  long long wake_ups_ = 0;        ///< wake-ups at the current sync point
-  int next_statistics_ = 0;       ///< index of the next energy.txt entry
-  bool gas_initialised_ = false;  ///< entropic function set from the ICs' u
+  IntTime ti_stop_ = time::kTimelineEnd;  ///< see stop_tick()
+  bool stop_requested_ = false;           ///< TimeLimitCPU: stop at stop_tick()
+  long long floor_events_ = 0;            ///< MinEgySpec / MinGasTemp floor, whole run
+  double floor_energy_ = 0;               ///< energy the floor added, whole run
+  long long wake_ups_ = 0;                ///< wake-ups at the current sync point
+  int next_statistics_ = 0;               ///< index of the next energy.txt entry
+  bool gas_initialised_ = false;          ///< entropic function set from the ICs' u
   bool has_smoothing_lengths_ = false;
   double wall_start_ = 0;
   double last_step_wall_ = 0;

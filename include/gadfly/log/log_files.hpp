@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "gadfly/core/types.hpp"
-
 #include "gadfly/log/timers.hpp"
 
 namespace gadfly::log {
@@ -28,8 +27,11 @@ struct StepInfo {
 /// Opens (truncates) the log files in output_dir on rank 0; a no-op on other ranks.
 class LogFiles {
  public:
-  /// Open the files; is_root selects whether this rank writes.
-  LogFiles(const std::string& output_dir, bool is_root, const Timers& timers);
+  /// Open the files; is_root selects whether this rank writes. The files are flushed to disk at
+  /// most every flush_interval wall-clock seconds (FlushCpuTimeDiff; 0 = after every line) and
+  /// always when the object is destroyed.
+  LogFiles(const std::string& output_dir, bool is_root, const Timers& timers,
+           double flush_interval = 0);
   /// Append a line to info.txt.
   void info(const StepInfo& s);
   /// Append the timers of this step to cpu.txt.
@@ -45,7 +47,10 @@ class LogFiles {
   void domain(long long step, double time, double max_over_mean_count, double max_over_mean_cost);
 
  private:
+  void flush_if_due();
+
   bool root_;
+  double flush_interval_ = 0, last_flush_ = 0;
   std::ofstream info_, cpu_, domain_, timebins_, energy_;
 };
 

@@ -18,6 +18,8 @@ void info(const std::string& line);
 void rank_info(const std::string& line);
 /// Print a warning on rank 0.
 void warning(const std::string& line);
+/// A number in %g form with the given significant digits (log lines that tests parse use 17).
+std::string format_g(double x, int digits = 6);
 /// Silence rank-0 output (unit tests).
 void set_quiet(bool quiet);
 

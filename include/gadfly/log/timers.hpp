@@ -52,5 +52,7 @@ class ScopedTimer {
 
 /// Seconds since an arbitrary fixed point (monotonic).
 double wall_seconds();
+/// Peak resident memory of this process in MB (getrusage), for MaxMemSize.
+double peak_resident_mb();
 
 }  // namespace gadfly::log

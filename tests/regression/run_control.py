@@ -1,0 +1,257 @@
+#!/usr/bin/env python3
+"""Regression: the run-control and thermal parameters act (issue 10: none accepted and ignored).
+
+Cases (--case):
+
+  initgastemp  3D lattice, half the particles with u = 0 in the ICs: InitGasTemp gives them
+               u = k T / ((gamma - 1) mu m_p) in internal units, mu of a fully ionised primordial
+               gas above 1e4 K and of a neutral one below (GADGET-4); the others keep their u.
+  floor        1D MFM Sod tube with MinEgySpec above the right state's and the left star
+               state's u: every u in every snapshot is >= u_min, FLOOR events are counted, and
+               the total energy changes by exactly the energy the floor reports (the MFM exchange
+               conserves to round-off, so the floor is the only source). MinGasTemp for the same
+               u_min (neutral mu) gives the same floor and the same run.
+  timelimit    1D MFM Sod tube with TimeMax far away and TimeLimitCPU 2 s: the run stops with
+               exit 0 after 85 % of the limit, at a time where every particle is synchronised,
+               with a final snapshot there; its energy equals E(0) to round-off (a snapshot of
+               unsynchronised particles would carry their prepaid half-kicks).
+  maxmem       MaxMemSize 1 (MB): the run stops after its first step with one message naming
+               the key, exit status non-zero.
+  activefrac   1D MFM Sod tube on 2 ranks with DomainImbalanceTolerance 1 (rebalance at any
+               imbalance): ActivePartFracForNewDomainDecomp 1 allows new decompositions only at
+               sync points where every particle is active, so there are fewer than with 0.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import time
+
+import h5py
+import numpy as np
+
+from gadfly_testlib import Checker, Runner, common_parser, fresh_dir, setup_paths, write_params
+
+# CODATA 2018 and GADGET-4's primordial hydrogen fraction: an independent evaluation of the
+# conversion that src/core/units.hpp implements.
+K_B, M_P, X_H = 1.380649e-16, 1.67262192e-24, 0.76
+GAMMA = 5.0 / 3.0
+V_UNIT = 1e5  # UnitVelocity_in_cm_per_s default: u in (km/s)^2
+
+
+def u_of_temperature(t: float, ionised: bool) -> float:
+    mu = 4.0 / (8.0 - 5.0 * (1.0 - X_H)) if ionised else 4.0 / (1.0 + 3.0 * X_H)
+    return K_B * t / ((GAMMA - 1.0) * mu * M_P) / V_UNIT**2
+
+
+def run(runner: Runner, np_: int, d: str, params: dict, expect_ok: bool = True):
+    d = fresh_dir(d)
+    params = dict(params, OutputDir=os.path.join(d, "out"))
+    pf = write_params(os.path.join(d, "run.param"), params)
+    t0 = time.monotonic()
+    r = runner.run(np_, ["--overwrite", pf], cwd=d, timeout=600, log=os.path.join(d, "gadfly.log"))
+    wall = time.monotonic() - t0
+    if expect_ok and r.returncode != 0:
+        print("\n".join(r.stdout.splitlines()[-20:]) + "\n" + r.stderr)
+    return r, os.path.join(d, "out"), wall
+
+
+def sod_params(ic: str, t_max: float, **extra) -> dict:
+    p = {"InitCondFile": ic, "SnapshotFileBase": "snap", "TimeBegin": 0.0, "TimeMax": t_max,
+         "TimeOfFirstSnapshot": 0.0, "TimeBetSnapshot": t_max / 2, "TimeBetStatistics": t_max}
+    p.update(extra)
+    return p
+
+
+def snapshots(out: str):
+    return sorted(os.path.join(out, f) for f in os.listdir(out)
+                  if f.startswith("snap_") and f.endswith(".hdf5"))
+
+
+def energy_rows(out: str) -> np.ndarray:
+    return np.atleast_2d(np.loadtxt(os.path.join(out, "energy.txt"), comments="#"))
+
+
+def case_initgastemp(args, c: Checker) -> None:
+    from gadfly_ics import lattice_ics, write_ics
+    work = fresh_dir(args.workdir)
+    ics = lattice_ics(dim=3, n=8, u=7.0)
+    gas = ics.particles[0]
+    gas["InternalEnergy"] = np.where(np.arange(len(gas["Masses"])) % 2 == 0, 0.0, 7.0)
+    ic = os.path.join(work, "ics")
+    write_ics(ics, ic)
+    with h5py.File(ic + ".hdf5", "r") as f:  # the IDs of the u = 0 particles, as written
+        cold_ids = f["PartType0/ParticleIDs"][:][f["PartType0/InternalEnergy"][:] == 0]
+    runner = Runner(args)
+    for t in (1e5, 5e3):  # above and below the 1e4 K switch of the molecular weight
+        p = {"InitCondFile": ic, "TimeBegin": 0.0, "TimeMax": 0.0, "TimeBetSnapshot": 1.0,
+             "InitGasTemp": t}
+        r, out, _ = run(runner, 2, os.path.join(work, f"T{t:g}"), p)
+        c.check(r.returncode == 0, f"InitGasTemp {t:g}: exit status {r.returncode} == 0")
+        if r.returncode != 0:
+            continue
+        with h5py.File(os.path.join(out, "snapshot_000.hdf5"), "r") as f:
+            ids, u = f["PartType0/ParticleIDs"][:], f["PartType0/InternalEnergy"][:]
+        want = u_of_temperature(t, ionised=t > 1e4)
+        cold = np.isin(ids, cold_ids)
+        err = float(np.max(np.abs(u[cold] / want - 1)))
+        c.figure(f"InitGasTemp {t:g} K: u = {want:.8g} expected, max rel error {err:.2e}")
+        # Same constants and formula in double precision: only round-off may differ.
+        c.check(cold.sum() == 256 and err < 1e-12,
+                f"InitGasTemp {t:g}: u of the 256 u = 0 particles, rel error {err:.2e} < 1e-12")
+        c.check(bool(np.all(u[~cold] == 7.0)), f"InitGasTemp {t:g}: the others keep u = 7")
+        n_set = re.search(r"given to (\d+) gas particle", r.stdout)
+        c.check(n_set is not None and int(n_set.group(1)) == 256,
+                f"InitGasTemp {t:g}: log counts 256 particles set ({n_set and n_set.group(1)})")
+
+
+def floor_run(runner, work, name, ic, **floor):
+    r, out, _ = run(runner, 2, os.path.join(work, name), sod_params(ic, 0.05, **floor))
+    total = re.search(r"^FLOOR: run total (\d+) particle\(s\) raised to u_min, energy added (\S+)",
+                      r.stdout, re.M)
+    u_min = re.search(r"energy floor u_min = (\S+)", r.stdout)
+    return r, out, total, u_min
+
+
+def case_floor(args, c: Checker) -> None:
+    from gadfly_ics import sod_ics, write_ics
+    work = fresh_dir(args.workdir)
+    ic = os.path.join(work, "ics")
+    write_ics(sod_ics(dim=1, npart=450), ic)
+    runner = Runner(args)
+    # u_R = 1.2, u_L = 1.5, left star state u = 1.07: a floor of 1.35 acts at once and later.
+    u_min = 1.35
+    r, out, total, logged = floor_run(runner, work, "minegyspec", ic, MinEgySpec=u_min)
+    c.check(r.returncode == 0, f"MinEgySpec: exit status {r.returncode} == 0")
+    if r.returncode != 0:
+        return
+    c.check(total is not None and int(total.group(1)) > 0,
+            f"MinEgySpec: floor events counted ({total and total.group(1)})")
+    added = float(total.group(1) and total.group(2)) if total else float("nan")
+    for s in snapshots(out):
+        with h5py.File(s, "r") as f:
+            u = f["PartType0/InternalEnergy"][:]
+        # the floor sets u = u_min exactly; 1e-15 allows the last bit
+        c.check(float(u.min()) >= u_min * (1 - 1e-15),
+                f"MinEgySpec: {os.path.basename(s)} min u = {u.min():.8g} >= {u_min}")
+    e = energy_rows(out)
+    balance = abs(e[-1, 1] - e[0, 1] - added) / abs(e[0, 1])
+    c.figure(f"MinEgySpec: E(0) {e[0, 1]:.12g}, E(end) {e[-1, 1]:.12g}, floor added {added:.6g}, "
+             f"imbalance {balance:.2e}")
+    # The MFM exchange conserves energy to round-off (docs/validation.md: <= 1e-12 on Sod 1D);
+    # 1e-10 leaves room for the sums over 450 particles and the energy.txt digits.
+    c.check(added > 0 and balance < 1e-10,
+            f"MinEgySpec: E(end) - E(0) = floor energy to {balance:.2e} < 1e-10")
+    t_min = u_min / u_of_temperature(1.0, ionised=False)
+    r2, out2, total2, logged2 = floor_run(runner, work, "mingastemp", ic, MinGasTemp=t_min)
+    c.check(r2.returncode == 0, f"MinGasTemp {t_min:.6g} K: exit status {r2.returncode} == 0")
+    if r2.returncode != 0 or logged2 is None:
+        return
+    rel = abs(float(logged2.group(1)) / u_min - 1)
+    c.figure(f"MinGasTemp {t_min:.8g} K -> u_min {logged2.group(1)} (rel {rel:.1e})")
+    c.check(rel < 1e-12, f"MinGasTemp: u_min = {logged2.group(1)} equals {u_min} to {rel:.1e}")
+    e2 = energy_rows(out2)
+    same = abs(e2[-1, 1] - e[-1, 1]) / abs(e[-1, 1])
+    # Floors equal to ~1e-16: the two runs differ at round-off only.
+    c.check(total2 is not None and same < 1e-9,
+            f"MinGasTemp: the same run as MinEgySpec (final energies differ by {same:.1e})")
+
+
+def case_timelimit(args, c: Checker) -> None:
+    from gadfly_ics import sod_ics, write_ics
+    work = fresh_dir(args.workdir)
+    ic = os.path.join(work, "ics")
+    write_ics(sod_ics(dim=1, npart=450), ic)
+    runner = Runner(args)
+    limit = 2.0
+    r, out, wall = run(runner, 2, os.path.join(work, "run"),
+                       sod_params(ic, 1e4, TimeLimitCPU=limit, TimeBetStatistics=1e4))
+    c.check(r.returncode == 0, f"exit status {r.returncode} == 0")
+    m = re.search(r"^END: stopped by TimeLimitCPU at time (\S+)", r.stdout, re.M)
+    c.check("TIMELIMIT:" in r.stdout and m is not None, "TIMELIMIT and END lines on stdout")
+    if m is None:
+        return
+    t_stop = float(m.group(1))
+    snaps = snapshots(out)
+    with h5py.File(snaps[-1], "r") as f:
+        t_snap = float(f["Header"].attrs["Time"])
+        g = f["PartType0"]
+        m_, v, u = g["Masses"][:], g["Velocities"][:], g["InternalEnergy"][:]
+    c.figure(f"stopped at t = {t_stop:.6g} after {wall:.1f} s wall (limit {limit} s); "
+             f"last snapshot {os.path.basename(snaps[-1])} at t = {t_snap:.6g}")
+    c.check(0 < t_snap < 1e4 and abs(t_snap - t_stop) <= 1e-9 * t_stop,
+            f"the last snapshot is at the stop time {t_snap:.6g}")
+    # 85 % of the limit plus the steps to the next full sync and the snapshot: seconds at most;
+    # 60 s bounds a loaded CI machine and still fails a run that ignores the limit (TimeMax 1e4
+    # needs 1e6 steps).
+    c.check(wall < 60, f"the run ended after {wall:.1f} s < 60 s")
+    e = energy_rows(out)
+    row = np.argmin(np.abs(e[:, 0] - t_stop))
+    rel = abs(e[row, 1] - e[0, 1]) / abs(e[0, 1])
+    c.figure(f"energy.txt at the stop: t = {e[row, 0]:.6g}, |E - E(0)| / E(0) = {rel:.2e}")
+    # Synchronised state at an all-active tick: MFM round-off (an unsynchronised row is off by
+    # the prepaid half-kicks, ~1e-5 here).
+    c.check(abs(e[row, 0] - t_stop) <= 1e-9 * t_stop and rel < 1e-10,
+            f"energy at the stop time equals E(0) to {rel:.2e} < 1e-10")
+    with h5py.File(ic + ".hdf5", "r") as f:
+        g = f["PartType0"]
+        e0 = float(np.sum(g["Masses"][:] * (g["InternalEnergy"][:] +
+                                            0.5 * np.sum(g["Velocities"][:] ** 2, axis=1))))
+    e_snap = float(np.sum(m_ * (u + 0.5 * np.sum(v.astype(float) ** 2, axis=1))))
+    rel_snap = abs(e_snap - e0) / e0
+    # Double-precision snapshot columns: round-off, as energy.txt.
+    c.check(rel_snap < 1e-10, f"snapshot energy equals the ICs' to {rel_snap:.2e} < 1e-10")
+
+
+def case_maxmem(args, c: Checker) -> None:
+    from gadfly_ics import lattice_ics, write_ics
+    work = fresh_dir(args.workdir)
+    ic = os.path.join(work, "ics")
+    write_ics(lattice_ics(dim=3, n=8), ic)
+    runner = Runner(args)
+    p = {"InitCondFile": ic, "TimeBegin": 0.0, "TimeMax": 0.1, "TimeBetSnapshot": 1.0,
+         "MaxMemSize": 1}
+    r, out, _ = run(runner, 2, os.path.join(work, "run"), p, expect_ok=False)
+    text = r.stdout + r.stderr
+    c.check(r.returncode != 0, f"exit status {r.returncode} != 0")
+    n = text.count("above MaxMemSize = 1 MB")
+    c.check(n == 1, f"one message naming MaxMemSize ({n} found)")
+    p["MaxMemSize"] = 100000
+    r, out, _ = run(runner, 2, os.path.join(work, "large"), p)
+    c.check(r.returncode == 0, f"MaxMemSize 100000: exit status {r.returncode} == 0")
+
+
+def case_activefrac(args, c: Checker) -> None:
+    from gadfly_ics import sod_ics, write_ics
+    work = fresh_dir(args.workdir)
+    ic = os.path.join(work, "ics")
+    write_ics(sod_ics(dim=1, npart=450), ic)
+    runner = Runner(args)
+    counts = {}
+    for frac in (0.0, 1.0):
+        r, out, _ = run(runner, 2, os.path.join(work, f"frac{frac:g}"),
+                        sod_params(ic, 0.1, DomainImbalanceTolerance=1.0,
+                                   ActivePartFracForNewDomainDecomp=frac))
+        c.check(r.returncode == 0, f"fraction {frac:g}: exit status {r.returncode} == 0")
+        counts[frac] = len(re.findall(r"^DOMAIN: new decomposition", r.stdout, re.M))
+    c.figure(f"new decompositions: {counts[0.0]} with fraction 0, {counts[1.0]} with fraction 1")
+    c.check(counts[0.0] > counts[1.0], "fewer decompositions when only full sync points may")
+
+
+CASES = {"initgastemp": case_initgastemp, "floor": case_floor, "timelimit": case_timelimit,
+         "maxmem": case_maxmem, "activefrac": case_activefrac}
+
+
+def main() -> None:
+    ap = common_parser(__doc__.splitlines()[0])
+    ap.add_argument("--case", required=True, choices=sorted(CASES))
+    args = ap.parse_args()
+    setup_paths(args.source_dir)
+    c = Checker(f"run control: {args.case}")
+    CASES[args.case](args, c)
+    c.finish()
+
+
+if __name__ == "__main__":
+    main()

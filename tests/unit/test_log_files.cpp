@@ -1,0 +1,66 @@
+// The GADGET-style log files: FlushCpuTimeDiff decides when lines reach the disk.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "gadfly/log/log_files.hpp"
+#include "gadfly/log/timers.hpp"
+#include "gadfly/mpi/communicator.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_all(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// A scratch directory per process: the tests run on 1, 2 and 3 ranks at once.
+fs::path scratch_dir(const std::string& name) {
+  fs::path dir =
+      fs::temp_directory_path() / ("gadfly_test_log_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+gadfly::log::StepInfo step(long long n) {
+  gadfly::log::StepInfo s;
+  s.step = n;
+  s.time = 0.5 * n;
+  return s;
+}
+
+}  // namespace
+
+TEST(LogFiles, FlushCpuTimeDiffZeroWritesEveryLineAtOnce) {
+  const fs::path dir = scratch_dir("every");
+  gadfly::log::Timers timers({"a"});
+  gadfly::log::LogFiles logs(dir.string(), true, timers, 0.0);
+  logs.info(step(7));
+  EXPECT_NE(read_all(dir / "info.txt").find("Sync-Point 7,"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(LogFiles, FlushCpuTimeDiffHoldsLinesUntilDueOrClosed) {
+  const fs::path dir = scratch_dir("held");
+  gadfly::log::Timers timers({"a"});
+  {
+    gadfly::log::LogFiles logs(dir.string(), true, timers, 1e9);
+    logs.info(step(7));
+    logs.energy(1.0, 2.0, 3.0, {0, 0, 0}, 4.0);
+    // Not due for 1e9 s: nothing of the line is on disk yet (the stream buffers it).
+    EXPECT_EQ(read_all(dir / "info.txt").find("Sync-Point 7,"), std::string::npos);
+  }
+  // Closing the files flushes them.
+  EXPECT_NE(read_all(dir / "info.txt").find("Sync-Point 7,"), std::string::npos);
+  EXPECT_NE(read_all(dir / "energy.txt").find("# time"), std::string::npos);
+  fs::remove_all(dir);
+}
