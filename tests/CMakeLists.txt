@@ -4,6 +4,12 @@ set(GADFLY_MPIEXEC ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG})
 # Open MPI refuses to run as root and to oversubscribe 2 cores with 3 ranks without these flags.
 set(GADFLY_MPIEXEC_FLAGS --oversubscribe --allow-run-as-root)
 set(GADFLY_MPI_ENV "OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+# For the Python drivers of the regression suites (gadfly_regression() in
+# regression/CMakeLists.txt): the launcher and its flags as one word list each, and the folder
+# of their shared helpers (gadfly_testlib.py, check_summaries.py).
+string(REPLACE ";" " " GADFLY_REG_MPIEXEC "${GADFLY_MPIEXEC}")
+string(REPLACE ";" " " GADFLY_REG_MPIEXEC_FLAGS "${GADFLY_MPIEXEC_FLAGS}")
+set(GADFLY_REG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/regression)
 
 add_library(gadfly_gtest_main STATIC unit/mpi_gtest_main.cpp)
 target_link_libraries(gadfly_gtest_main PUBLIC gadfly_lib GTest::gtest)
@@ -38,6 +44,7 @@ if(Python3_EXECUTABLE)
   add_test(NAME python.pytest
            COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_SOURCE_DIR}/scripts/tests
                    ${CMAKE_SOURCE_DIR}/ics/tests
+                   ${CMAKE_CURRENT_SOURCE_DIR}/regression/test_check_summaries.py
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(python.pytest PROPERTIES LABELS "python"
                        ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/scripts:${CMAKE_SOURCE_DIR}/ics")

@@ -14,15 +14,16 @@ if(NOT GADFLY_DIM EQUAL 3)
   return()
 endif()
 
-string(REPLACE ";" " " GADFLY_REG_MPIEXEC "${GADFLY_MPIEXEC}")
-string(REPLACE ";" " " GADFLY_REG_MPIEXEC_FLAGS "${GADFLY_MPIEXEC_FLAGS}")
-set(GADFLY_REG_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 # gadfly_regression(NAME name SCRIPT file.py [NP n] [LABELS ...] [WORKDIR dir] [ARGS ...]
-#                   [FIXTURES_SETUP ...] [FIXTURES_REQUIRED ...] [TIMEOUT s])
+#                   [FIXTURES_SETUP ...] [FIXTURES_REQUIRED ...] [TIMEOUT s] [DIR d] [EXE path])
+# EXE: the executable given as --gadfly (default: this build's gadfly).
 function(gadfly_regression)
-  cmake_parse_arguments(R "" "NAME;SCRIPT;NP;WORKDIR;TIMEOUT;DIR"
+  cmake_parse_arguments(R "" "NAME;SCRIPT;NP;WORKDIR;TIMEOUT;DIR;EXE"
                         "LABELS;ARGS;FIXTURES_SETUP;FIXTURES_REQUIRED" ${ARGN})
+  if(NOT R_EXE)
+    set(R_EXE $<TARGET_FILE:gadfly>)
+  endif()
   if(NOT R_NP)
     set(R_NP 1)
   endif()
@@ -40,7 +41,7 @@ function(gadfly_regression)
   endif()
   add_test(NAME ${R_NAME}
            COMMAND ${Python3_EXECUTABLE} ${R_DIR}/${R_SCRIPT}
-                   --gadfly $<TARGET_FILE:gadfly>
+                   --gadfly ${R_EXE}
                    --mpiexec "${GADFLY_REG_MPIEXEC}"
                    "--mpiexec-flags=${GADFLY_REG_MPIEXEC_FLAGS}"
                    --source-dir ${CMAKE_SOURCE_DIR}
@@ -60,13 +61,19 @@ endfunction()
 
 # gadfly_summary_check(NAME name SUMMARIES json... ASSERTS ... LABELS ... FIXTURES ...): a target
 # asserted on the summary JSON of finished run tests (check_summaries.py: every assertion in
-# every file), no run of its own; FIXTURES are the run tests' FIXTURES_SETUP names.
+# every file), no run of its own; FIXTURES are the run tests' FIXTURES_SETUP names. With the
+# label known-failure the target is one the code misses today: see check_summaries.py.
 function(gadfly_summary_check)
   cmake_parse_arguments(S "" "NAME" "SUMMARIES;ASSERTS;LABELS;FIXTURES" ${ARGN})
   set(args)
   foreach(a ${S_ASSERTS})
     list(APPEND args --assert ${a})
   endforeach()
+  # A known failure passes while its target is missed, fails when it is met ("NOW PASSES") and
+  # fails when its run crashed or lost a figure (check_summaries.py --known-failure).
+  if("known-failure" IN_LIST S_LABELS)
+    list(APPEND args --known-failure)
+  endif()
   add_test(NAME ${S_NAME}
            COMMAND ${Python3_EXECUTABLE} ${GADFLY_REG_DIR}/check_summaries.py ${S_SUMMARIES} ${args})
   set_tests_properties(${S_NAME} PROPERTIES LABELS "${S_LABELS}" FIXTURES_REQUIRED "${S_FIXTURES}")
@@ -122,15 +129,8 @@ foreach(case initgastemp maxmem)
                     ARGS --case ${case})
 endforeach()
 foreach(case floor timelimit activefrac)
-  add_test(NAME regression.run_control.${case}
-           COMMAND ${Python3_EXECUTABLE} ${GADFLY_REG_DIR}/run_control.py
-                   --gadfly ${GADFLY_RUNCONTROL_MFM1D} --mpiexec "${GADFLY_REG_MPIEXEC}"
-                   "--mpiexec-flags=${GADFLY_REG_MPIEXEC_FLAGS}" --source-dir ${CMAKE_SOURCE_DIR}
-                   --workdir ${CMAKE_CURRENT_BINARY_DIR}/regression.run_control.${case}
-                   --case ${case})
-  set_tests_properties(regression.run_control.${case} PROPERTIES
-    LABELS regression PROCESSORS 2 TIMEOUT 300
-    ENVIRONMENT "${GADFLY_MPI_ENV};PYTHONPATH=${GADFLY_REG_DIR}:${CMAKE_SOURCE_DIR}/scripts:${CMAKE_SOURCE_DIR}/ics;PYTHONDONTWRITEBYTECODE=1")
+  gadfly_regression(NAME regression.run_control.${case} SCRIPT run_control.py NP 2
+                    EXE ${GADFLY_RUNCONTROL_MFM1D} ARGS --case ${case})
 endforeach()
 
 # 7. Snapshot formats (yt, pynbody, h5py profile, multi-file, output list): tests/formats.

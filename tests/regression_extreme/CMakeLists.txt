@@ -21,9 +21,6 @@ if(NOT COMMAND gadfly_regression)
 endif()
 
 # gadfly_regression (tests/regression) reads these from the calling directory's scope.
-string(REPLACE ";" " " GADFLY_REG_MPIEXEC "${GADFLY_MPIEXEC}")
-string(REPLACE ";" " " GADFLY_REG_MPIEXEC_FLAGS "${GADFLY_MPIEXEC_FLAGS}")
-set(GADFLY_REG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../regression)  # gadfly_testlib.py
 set(GADFLY_MFM1D_EXE ${CMAKE_SOURCE_DIR}/build/mfm-1d/gadfly CACHE FILEPATH "1D MFM gadfly (preset mfm-1d)")
 set(GADFLY_MFM2D_EXE ${CMAKE_SOURCE_DIR}/build/mfm-2d/gadfly CACHE FILEPATH "2D MFM gadfly (preset mfm-2d)")
 set(GADFLY_MFM3D_EXE ${CMAKE_SOURCE_DIR}/build/mfm/gadfly CACHE FILEPATH "3D MFM gadfly (preset mfm)")

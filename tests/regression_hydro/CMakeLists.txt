@@ -21,9 +21,6 @@ if(NOT COMMAND gadfly_regression)
   return()
 endif()
 
-string(REPLACE ";" " " GADFLY_REG_MPIEXEC "${GADFLY_MPIEXEC}")
-string(REPLACE ";" " " GADFLY_REG_MPIEXEC_FLAGS "${GADFLY_MPIEXEC_FLAGS}")
-set(GADFLY_REG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../regression)  # gadfly_testlib.py
 set(HYDRO_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(GADFLY_SPH1D_EXE ${CMAKE_SOURCE_DIR}/build/sph-1d/gadfly CACHE FILEPATH "1D SPH gadfly (preset sph-1d)")
 set(GADFLY_SPH2D_EXE ${CMAKE_SOURCE_DIR}/build/sph-2d/gadfly CACHE FILEPATH "2D SPH gadfly (preset sph-2d)")
@@ -152,9 +149,13 @@ hydro_test(NAME sod3d.std.n24.m4_32 SCRIPT sod.py LABELS slow TIMEOUT 3600
 hydro_test(NAME sod3d.std.n24.c6 SCRIPT sod.py LABELS slow TIMEOUT 7200
            ARGS --dim 3 --sizes 24 --exe ${GADFLY_SPHC6_EXE} --max-l1-density 0.030)
 # 7. Sedov 3D at 64^3: radius within 0.02 R_s (measured 0.0149) and energy 1e-3
-#    (numerics.md 8.2); the energy is missed (measured 2.08e-3), hence known-failure.
-hydro_test(NAME sedov3d.n64 SCRIPT sedov.py LABELS "slow;known-failure" TIMEOUT 7200
-           ARGS --dim 3 --n 64 --t-end 0.05 --max-energy 1e-3 --max-radius-error 0.02)
+#    (numerics.md 8.2). The run asserts the radius and guards the energy at measured + 20 %
+#    (2.08e-3); the 1e-3 target is the known failure sedov3d.n64.energy, so that a crash of
+#    the run is a real failure and the target's miss is not.
+hydro_test(NAME sedov3d.n64 SCRIPT sedov.py LABELS slow TIMEOUT 7200 FIXTURES_SETUP sph_sedov3d_n64
+           ARGS --dim 3 --n 64 --t-end 0.05 --max-energy 2.5e-3 --max-radius-error 0.02)
+known_failure(NAME sedov3d.n64.energy SUMMARY ${B}/sedov3d.n64.json FIXTURE sph_sedov3d_n64
+              LABEL slow ASSERTS "wake.energy_rel<=1e-3")
 # 8. Kelvin-Helmholtz 2D (McNally). M(t) decays while the non-eigenmode part of the initial
 #    v_y dies out (t < 0.4-0.5 at both resolutions), so the growth is fitted over the linear
 #    phase 0.5 <= t <= 1.5. Target: growth time ~0.7 (numerics.md 8.3) within [0.5, 0.9]
@@ -167,7 +168,10 @@ hydro_test(NAME kh2d.n128 SCRIPT kh.py LABELS slow TIMEOUT 7200
                 --write-reference ${B}/kh2d.n128/reference.txt)
 #    kh2d.n64: measured growth time 1.91 (M(1.5)/M(0) = 0.56) and max |M/M_ref - 1| = 0.77 up
 #    to t = 1.5 against the n128 reference (allowed 0.2, a loose form of numerics.md's 5 %):
-#    SPH at 64 per length suppresses the instability. known-failure.
-hydro_test(NAME kh2d.n64 SCRIPT kh.py LABELS "slow;known-failure" TIMEOUT 3600
-           ARGS --n 64 --t-end 1.5 --fit-window 0.5 1.5 --growth-time-range 0.5 0.9
-                --reference ${HYDRO_DIR}/kh_reference_n128.txt --max-reference-error 0.2)
+#    SPH at 64 per length suppresses the instability. The run asserts conservation and rank
+#    agreement; the growth time and the reference error are the known failure kh2d.n64.growth.
+hydro_test(NAME kh2d.n64 SCRIPT kh.py LABELS slow TIMEOUT 3600 FIXTURES_SETUP sph_kh2d_n64
+           ARGS --n 64 --t-end 1.5 --fit-window 0.5 1.5
+                --reference ${HYDRO_DIR}/kh_reference_n128.txt)
+known_failure(NAME kh2d.n64.growth SUMMARY ${B}/kh2d.n64.json FIXTURE sph_kh2d_n64 LABEL slow
+              ASSERTS "growth_time>=0.5" "growth_time<=0.9" "ref_max_rel<=0.2")

@@ -63,6 +63,8 @@ def hydro_parser(description: str):
     p.add_argument("--plot-dir", default="", help="write the checkers' PNG plots here")
     p.add_argument("--rank-rtol", type=float, default=None,
                    help="np1 vs np2 agreement of the error figures (default RANK_RTOL = 1e-4)")
+    p.add_argument("--rank-atol", type=float, default=0.0,
+                   help="np1 vs np2: figures that differ by at most this agree (default 0)")
     p.add_argument("--particle-rtol", type=float, default=None,
                    help="np1 vs np2 particle agreement (default PARTICLE_RTOL = 1e-8; the MFM "
                         "tests of tests/regression_mfm set their measured guard)")
@@ -181,9 +183,11 @@ def check_conservation(chk: Checker, tag: str, c: Dict[str, float],
 
 
 def assert_rank_agreement(chk: Checker, tag: str, by_rank: Dict[int, Dict[str, float]],
-                          keys: Sequence[str], rtol: Optional[float] = RANK_RTOL) -> None:
+                          keys: Sequence[str], rtol: Optional[float] = RANK_RTOL,
+                          atol: float = 0.0) -> None:
     """The measured errors of every rank count agree with the 1-rank ones to ``rtol``
-    (None: RANK_RTOL)."""
+    (None: RANK_RTOL); a difference of at most ``atol`` counts as agreement (for figures that
+    are themselves small, whose relative difference says nothing)."""
     rtol = RANK_RTOL if rtol is None else rtol
     ranks = sorted(by_rank)
     ref = by_rank[ranks[0]]
@@ -191,13 +195,14 @@ def assert_rank_agreement(chk: Checker, tag: str, by_rank: Dict[int, Dict[str, f
         worst, wkey = 0.0, ""
         for k in keys:
             a, b = float(ref[k]), float(by_rank[r][k])
-            d = abs(a - b) / max(abs(a), 1e-300) if a != b else 0.0
+            d = abs(a - b) / max(abs(a), 1e-300) if abs(a - b) > atol else 0.0
             if not math.isfinite(d):
                 d = math.inf
             if d >= worst:
                 worst, wkey = d, k
         chk.check(worst <= rtol, f"{tag}: np{ranks[0]} vs np{r}: errors agree, worst relative "
-                                 f"difference {worst:.2e} ({wkey}) <= {rtol:g}")
+                                 f"difference {worst:.2e} ({wkey}) <= {rtol:g}"
+                                 + (f" (differences <= {atol:g} agree)" if atol else ""))
 
 
 def fit_rate(n: Sequence[float], err: Sequence[float]) -> float:

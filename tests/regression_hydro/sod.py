@@ -109,7 +109,13 @@ def main() -> None:
             check_conservation(chk, name, c, args.max_energy)
             by_rank[np_] = m
             snaps[np_] = snap
-        assert_rank_agreement(chk, f"n{n}", by_rank, ERR_KEYS, args.rank_rtol)
+        if args.rank_atol:  # statistical agreement (3D MFM): L1 relative, star errors absolute
+            assert_rank_agreement(chk, f"n{n}", by_rank, [k for k in ERR_KEYS if "star" not in k],
+                                  args.rank_rtol)
+            assert_rank_agreement(chk, f"n{n} star states", by_rank,
+                                  [k for k in ERR_KEYS if "star" in k], 0.0, args.rank_atol)
+        else:
+            assert_rank_agreement(chk, f"n{n}", by_rank, ERR_KEYS, args.rank_rtol)
         assert_particle_agreement(chk, f"n{n}", snaps, args.particle_rtol)
         m1 = by_rank[args.ranks[0]]
         summary["sizes"][n] = {"n_per_length": n_lin, **{k: m1[k] for k in

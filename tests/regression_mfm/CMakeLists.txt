@@ -33,16 +33,14 @@
 # fall-back, wake-up, u floor) near a discontinuity. In the 3D Sod tube and Sedov 64^3 they
 # differ by O(1): the flow is chaotic at the particle scale (a 1e-16 perturbation of the ICs on
 # 1 rank gives the same spread; docs/validation.md). Each test asserts its measured value x 10
-# (--particle-rtol; 10 = not asserted, where O(1)); the 1e-8 of the SPH tests is the
-# known-failure test rank_agreement.particles.
+# (--particle-rtol), and 1 where the differences are O(1) (the ensemble spread of the 3D Sod
+# tube, 0.57, with a margin); the 1e-8 of the SPH tests is the known-failure test
+# rank_agreement.particles.
 if(NOT COMMAND gadfly_regression)
   message(STATUS "regression_mfm: tests/regression not configured (needs a 3D build), skipped")
   return()
 endif()
 
-string(REPLACE ";" " " GADFLY_REG_MPIEXEC "${GADFLY_MPIEXEC}")
-string(REPLACE ";" " " GADFLY_REG_MPIEXEC_FLAGS "${GADFLY_MPIEXEC_FLAGS}")
-set(GADFLY_REG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../regression)  # gadfly_testlib.py
 set(MFM_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(HYDRO_DRIVERS ${CMAKE_CURRENT_SOURCE_DIR}/../regression_hydro)
 set(GADFLY_MFM_EXE ${CMAKE_SOURCE_DIR}/build/mfm/gadfly CACHE FILEPATH "3D MFM gadfly (preset mfm)")
@@ -157,13 +155,16 @@ mfm_summary_check(NAME sod1d.mach.contact FIXTURES mfm_sod1d_mach1.5 mfm_sod1d_m
 #    0.0284, 0.0814, 0.0407); limits: the larger + 15 %. The np1 and np2 runs differ at the
 #    particle level by O(1) (dx/L 0.12, dv/vmax 0.55) and their figures by ~1 % (L1) to 20 %
 #    (the small u* error): the 3D MFM shock tube is chaotic at the particle scale, a 1e-16
-#    perturbation of the ICs on 1 rank gives the same spread (docs/validation.md). So the rank
-#    agreement of the figures is only recorded here (--rank-rtol 1e9) and asserted to 1e-4 by
-#    the known-failure test rank_agreement.sod3d.
+#    perturbation of the ICs on 1 rank gives the same spread (docs/validation.md). So the run
+#    tests assert the agreement that this spread allows, with a margin: L1 figures to 5 %
+#    relative (np1/np2 measured 1.2 %, Mach 100 2.0 %), the star-state errors to 0.02 absolute
+#    (measured P* 6.2 % against 5.3 %, Mach 100 u* 0.1 % against 0.4 %), particles to 1 (dx/L
+#    0.12, dv/vmax 0.57, drho/rho 0.36, as in the ensemble of perturbed 1-rank runs); the 1e-4
+#    of SPH is the known failure rank_agreement.sod3d.
 mfm_test(NAME sod3d.std.n16 DRIVER ${HYDRO_DRIVERS}/sod.py DIM 3 TIMEOUT 900
          FIXTURES_SETUP mfm_sod3d_std_n16
          ARGS --dim 3 --sizes 16 --max-l1-density 0.033 --max-l1-velocity 0.054
-              --max-l1-pressure 0.031 --rank-rtol 1e9 --particle-rtol 10)
+              --max-l1-pressure 0.031 --rank-rtol 0.05 --rank-atol 0.02 --particle-rtol 1)
 #    numerics.md 8.1, 3D: plateau P*, u* within 3 %: missed for P (measured P* 6.2 %,
 #    left-star P 7.6 %, u 3.4 %; u* 1.4 %; SPH: left-star P +29 %).
 mfm_known_failure(NAME sod3d.std.n16.plateau FIXTURES mfm_sod3d_std_n16
@@ -185,7 +186,7 @@ mfm_known_failure(NAME sod3d.std.n16.contact FIXTURES mfm_sod3d_std_n16
 mfm_test(NAME sod3d.mach100.n16 DRIVER ${HYDRO_DRIVERS}/sod.py DIM 3 TIMEOUT 900
          FIXTURES_SETUP mfm_sod3d_mach100_n16
          ARGS --dim 3 --sizes 16 --mach 100 --max-l1-density 0.037 --max-l1-velocity 0.074
-              --max-l1-pressure 0.029 --rank-rtol 1e9 --particle-rtol 10)
+              --max-l1-pressure 0.029 --rank-rtol 0.05 --rank-atol 0.02 --particle-rtol 1)
 mfm_known_failure(NAME sod3d.mach100.n16.plateau FIXTURES mfm_sod3d_mach100_n16
                   SUMMARIES ${B}/sod3d.mach100.n16.json
                   ASSERTS "sizes.16.p_star_error<=0.03" "sizes.16.left_star_p_error<=0.03"
@@ -332,7 +333,7 @@ endforeach()
 mfm_test(NAME sod3d.std.n32 DRIVER ${HYDRO_DRIVERS}/sod.py DIM 3 LABELS slow TIMEOUT 7200
          FIXTURES_SETUP mfm_sod3d_std_n32
          ARGS --dim 3 --sizes 32 --max-l1-density 0.030 --max-l1-velocity 0.035
-              --max-l1-pressure 0.0155 --rank-rtol 1e9 --particle-rtol 10)
+              --max-l1-pressure 0.0155 --rank-rtol 0.05 --rank-atol 0.02 --particle-rtol 1)
 #    The MFM issue's target on this set-up: L1(rho) <= 0.012 with MFM-HLLC. Missed: 0.0130 at
 #    a0cc347, 0.0135 on the final code (GIZMO general limiter; 0.0128 with MfmEntropicSwitch 0).
 #    The contact (x = 1.11-1.15) carries a third of it, the shock a tenth (docs/validation.md).
@@ -353,7 +354,7 @@ mfm_known_failure(NAME sod3d.std.n32.contact FIXTURES mfm_sod3d_std_n32 LABEL sl
 #    / 0.0495 (SPH 0.0768), P 0.0288 / 0.0287 (SPH 0.0356); P* 6.4 % (SPH +23 %); + 15 %.
 mfm_test(NAME sod3d.mach1.5.n16 DRIVER ${HYDRO_DRIVERS}/sod.py DIM 3 LABELS slow TIMEOUT 1800
          ARGS --dim 3 --sizes 16 --mach 1.5 --max-l1-density 0.034 --max-l1-velocity 0.060
-              --max-l1-pressure 0.033 --rank-rtol 1e9 --particle-rtol 10)
+              --max-l1-pressure 0.033 --rank-rtol 0.05 --rank-atol 0.02 --particle-rtol 1)
 # 10. Sedov 3D at 64^3 (262144 particles): radius within max(1 H, 0.02 R_s) = H = 0.089 R_s
 #     and peak density >= 2.5 (numerics.md 8.2, MFM at 64^3); energy at t_end to round-off
 #     (the safeguards' energy is returned by the neighbours, as at 32^3).

@@ -69,7 +69,6 @@ TEST(ParamsParse, MinimalFileGetsDocumentedDefaults) {
   EXPECT_DOUBLE_EQ(p.get_double("UnitLength_in_cm"), 3.085678e21);
   EXPECT_DOUBLE_EQ(p.get_double("UnitMass_in_g"), 1.989e43);
   EXPECT_DOUBLE_EQ(p.get_double("UnitVelocity_in_cm_per_s"), 1e5);
-  EXPECT_DOUBLE_EQ(p.get_double("GravityConstantInternal"), 0.0);
   EXPECT_DOUBLE_EQ(p.get_double("DesNumNgb"), 0.0);
   EXPECT_DOUBLE_EQ(p.get_double("MaxNumNgbDeviation"), 0.0);
   EXPECT_DOUBLE_EQ(p.get_double("ArtBulkViscConst"), 1.0);
@@ -309,8 +308,8 @@ TEST(ParamsParse, KeysNotImplementedYetRefusedByName) {
             "run.param:5: key 'CpuTimeBetRestartFile': not implemented yet (restart files are not "
             "written yet; TimeLimitCPU ends a run with a final snapshot); remove the line");
   for (const char* key :
-       {"ErrTolIntAccuracy", "TypeOfOpeningCriterion", "ErrTolForceAcc", "ErrTolThetaMax",
-        "MinGasHsmlFractional", "Hubble", "ICVelocitiesArePeculiar"}) {
+       {"GravityConstantInternal", "ErrTolIntAccuracy", "TypeOfOpeningCriterion", "ErrTolForceAcc",
+        "ErrTolThetaMax", "MinGasHsmlFractional", "Hubble", "ICVelocitiesArePeculiar"}) {
     const std::string e = only_error(parse(kMinimal + key + " 1\n"));
     EXPECT_NE(e.find(std::string("key '") + key + "': not implemented yet ("), std::string::npos)
         << e;
