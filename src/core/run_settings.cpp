@@ -35,7 +35,7 @@ RunSettings read_run_settings(const params::ParameterSet& p) {
   s.max_mem_size_mb = p.get_int("MaxMemSize");
   s.units = UnitSystem::from(p.get_double("UnitLength_in_cm"), p.get_double("UnitMass_in_g"),
                              p.get_double("UnitVelocity_in_cm_per_s"),
-                             p.get_double("GravityConstantInternal"));
+                             0.0);  // G from the units (GravityConstantInternal: with gravity)
   s.omega0 = p.get_double("Omega0");
   s.omega_lambda = p.get_double("OmegaLambda");
   s.omega_baryon = p.get_double("OmegaBaryon");

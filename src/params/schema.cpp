@@ -251,10 +251,6 @@ std::vector<KeySpec> build_schema() {
           .def(1e5)
           .gt(0)
           .doc("internal velocity unit in cm/s (default 1 km/s); time unit = length/velocity"),
-      real("GravityConstantInternal", S::Units)
-          .def(0)
-          .ge(0)
-          .doc("G in internal units (0 = computed from the units, 43007.1 for the defaults)"),
 
       // Hydro
       real("DesNumNgb", S::Hydro)
@@ -459,6 +455,9 @@ const std::vector<std::pair<std::string_view, std::string_view>>& not_implemente
   // accepted and then ignored is a silently different run); each comes back into the schema
   // with the module that makes it act.
   static const std::vector<std::pair<std::string_view, std::string_view>> keys = {
+      {"GravityConstantInternal",
+       "G enters with self-gravity; until then it would act on "
+       "nothing"},
       {"ErrTolIntAccuracy", "the gravitational time step criterion arrives with self-gravity"},
       {"TypeOfOpeningCriterion", "the gravity tree arrives with self-gravity"},
       {"ErrTolTheta", "the gravity tree arrives with self-gravity"},
