@@ -41,7 +41,7 @@ void Simulation::run() {
   if (floor_events_ > 0)
     log::info("FLOOR: run total " + std::to_string(floor_events_) +
               " particle(s) raised to u_min, energy added " + log::format_g(floor_energy_, 17));
-  if (stop_requested_) {  // TimeLimitCPU: every particle is synchronised here
+  if (stop_requested_ && current_time() < settings_.time_max) {  // TimeLimitCPU, synchronised
     if (last_snapshot_time_ != current_time()) write_snapshot();
     if constexpr (config::kHydro == config::HydroKind::MFM) report_mfm_counters(true);
     log::info("END: stopped by TimeLimitCPU at time " + log::format_g(current_time(), 10) +
@@ -58,10 +58,10 @@ void Simulation::run() {
 }
 
 void Simulation::check_run_limits() {
-  // One collective check per step: rank 0's wall clock and every rank's peak memory.
+  // One collective per step: the largest wall-clock time since the start and the largest peak
+  // memory over the ranks.
   double figures[2] = {log::wall_seconds() - wall_start_, log::peak_resident_mb()};
-  comm_.broadcast(figures[0]);
-  figures[1] = comm_.allreduce(figures[1], mpi::Op::Max);
+  comm_.allreduce(figures, 2, mpi::Op::Max);
   if (settings_.max_mem_size_mb > 0 && figures[1] > double(settings_.max_mem_size_mb))
     throw RunError("MaxMemSize: a rank's peak resident memory is " + log::format_g(figures[1], 4) +
                    " MB after step " + std::to_string(step_) +
