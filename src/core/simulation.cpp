@@ -113,8 +113,8 @@ void Simulation::read_initial_conditions() {
         particles_.u[i] = settings_.u_init;
         ++set;
       }
-    log::info("READIC: InitGasTemp " + std::to_string(settings_.init_gas_temp) +
-              " K, u = " + std::to_string(settings_.u_init) + ", given to " +
+    log::info("READIC: InitGasTemp " + log::format_g(settings_.init_gas_temp) +
+              " K, u = " + log::format_g(settings_.u_init, 10) + ", given to " +
               std::to_string(comm_.sum(set)) + " gas particle(s) whose ICs had u = 0");
   }
   if (settings_.u_floor > 0) {
