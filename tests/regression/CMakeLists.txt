@@ -124,6 +124,8 @@ endforeach()
 #    MaxMemSize, ActivePartFracForNewDomainDecomp). The 1D cases use the mfm-1d executable
 #    (scripts/test.sh builds it): MFM conserves energy to round-off, which the checks rely on.
 set(GADFLY_RUNCONTROL_MFM1D ${CMAKE_SOURCE_DIR}/build/mfm-1d/gadfly)
+gadfly_regression(NAME regression.run_control.floor_sph SCRIPT run_control.py NP 2
+                  EXE ${CMAKE_SOURCE_DIR}/build/sph-1d/gadfly ARGS --case floor_sph)
 foreach(case initgastemp maxmem)
   gadfly_regression(NAME regression.run_control.${case} SCRIPT run_control.py NP 2
                     ARGS --case ${case})

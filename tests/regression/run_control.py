@@ -6,6 +6,7 @@ Cases (--case):
   initgastemp  3D lattice, half the particles with u = 0 in the ICs: InitGasTemp gives them
                u = k T / ((gamma - 1) mu m_p) in internal units, mu of a fully ionised primordial
                gas above 1e4 K and of a neutral one below (GADGET-4); the others keep their u.
+  floor_sph    the same floor with 1D SPH (entropy formulation): every u >= u_min.
   floor        1D MFM Sod tube with MinEgySpec above the right state's and the left star
                state's u: every u in every snapshot is >= u_min, FLOOR events are counted, and
                the total energy changes by exactly the energy the floor reports (the MFM exchange
@@ -158,6 +159,27 @@ def case_floor(args, c: Checker) -> None:
             f"MinGasTemp: the same run as MinEgySpec (final energies differ by {same:.1e})")
 
 
+def case_floor_sph(args, c: Checker) -> None:
+    """SPH evolves the entropic function: the floor must raise A so that u = u_min."""
+    from gadfly_ics import sod_ics, write_ics
+    work = fresh_dir(args.workdir)
+    ic = os.path.join(work, "ics")
+    write_ics(sod_ics(dim=1, npart=450), ic)
+    u_min = 1.35
+    r, out, total, _ = floor_run(Runner(args), work, "sph", ic, MinEgySpec=u_min)
+    c.check(r.returncode == 0, f"SPH MinEgySpec: exit status {r.returncode} == 0")
+    if r.returncode != 0:
+        return
+    c.check(total is not None and int(total.group(1)) > 0,
+            f"SPH MinEgySpec: floor events counted ({total and total.group(1)})")
+    for s in snapshots(out):
+        with h5py.File(s, "r") as f:
+            u = f["PartType0/InternalEnergy"][:]
+        # u = A rho^(gamma-1) / (gamma-1) of the raised A: u_min to the last bits
+        c.check(float(u.min()) >= u_min * (1 - 1e-12),
+                f"SPH MinEgySpec: {os.path.basename(s)} min u = {u.min():.12g} >= {u_min}")
+
+
 def case_timelimit(args, c: Checker) -> None:
     from gadfly_ics import sod_ics, write_ics
     work = fresh_dir(args.workdir)
@@ -239,7 +261,8 @@ def case_activefrac(args, c: Checker) -> None:
     c.check(counts[0.0] > counts[1.0], "fewer decompositions when only full sync points may")
 
 
-CASES = {"initgastemp": case_initgastemp, "floor": case_floor, "timelimit": case_timelimit,
+CASES = {"initgastemp": case_initgastemp, "floor": case_floor, "floor_sph": case_floor_sph,
+         "timelimit": case_timelimit,
          "maxmem": case_maxmem, "activefrac": case_activefrac}
 
 
