@@ -107,35 +107,48 @@ def case_initgastemp(args, c: Checker) -> None:
                 f"InitGasTemp {t:g}: log counts 256 particles set ({n_set and n_set.group(1)})")
 
 
-def floor_run(runner, work, name, ic, **floor):
-    r, out, _ = run(runner, 2, os.path.join(work, name), sod_params(ic, 0.05, **floor))
-    total = re.search(r"^FLOOR: run total (\d+) particle\(s\) raised to u_min, energy added (\S+)",
-                      r.stdout, re.M)
-    u_min = re.search(r"energy floor u_min = (\S+)", r.stdout)
-    return r, out, total, u_min
-
-
-def case_floor(args, c: Checker) -> None:
+def sod_ics_1d(args):
+    """A fresh work directory with the 1D Sod ICs of the 1D cases (450 particles)."""
     from gadfly_ics import sod_ics, write_ics
     work = fresh_dir(args.workdir)
     ic = os.path.join(work, "ics")
     write_ics(sod_ics(dim=1, npart=450), ic)
+    return work, ic
+
+
+def floor_run(c: Checker, runner, work, name, ic, u_min, rtol, **floor):
+    """Run the Sod tube with a floor and check what every floor must do: exit 0, events counted,
+    every snapshot's u >= u_min (to rtol). Returns (out, energy added, logged u_min) or None."""
+    d = os.path.join(work, name.replace(" ", "_"))  # parameter values are one word
+    r, out, _ = run(runner, 2, d, sod_params(ic, 0.05, **floor))
+    c.check(r.returncode == 0, f"{name}: exit status {r.returncode} == 0")
+    if r.returncode != 0:
+        return None
+    total = re.search(r"^FLOOR: run total (\d+) particle\(s\) raised to u_min, energy added (\S+)",
+                      r.stdout, re.M)
+    logged = re.search(r"energy floor u_min = (\S+)", r.stdout)
+    c.check(total is not None and int(total.group(1)) > 0 and logged is not None,
+            f"{name}: floor events counted ({total and total.group(1)})")
+    if total is None or logged is None:
+        return None
+    for snap in snapshots(out):
+        with h5py.File(snap, "r") as f:
+            u = f["PartType0/InternalEnergy"][:]
+        c.check(float(u.min()) >= u_min * (1 - rtol),
+                f"{name}: {os.path.basename(snap)} min u = {u.min():.12g} >= {u_min}")
+    return out, float(total.group(2)), float(logged.group(1))
+
+
+def case_floor(args, c: Checker) -> None:
+    work, ic = sod_ics_1d(args)
     runner = Runner(args)
     # u_R = 1.2, u_L = 1.5, left star state u = 1.07: a floor of 1.35 acts at once and later.
+    # MFM's floor sets u = u_min exactly; 1e-15 allows the last bit.
     u_min = 1.35
-    r, out, total, logged = floor_run(runner, work, "minegyspec", ic, MinEgySpec=u_min)
-    c.check(r.returncode == 0, f"MinEgySpec: exit status {r.returncode} == 0")
-    if r.returncode != 0:
+    got = floor_run(c, runner, work, "MinEgySpec", ic, u_min, 1e-15, MinEgySpec=u_min)
+    if got is None:
         return
-    c.check(total is not None and int(total.group(1)) > 0,
-            f"MinEgySpec: floor events counted ({total and total.group(1)})")
-    added = float(total.group(1) and total.group(2)) if total else float("nan")
-    for s in snapshots(out):
-        with h5py.File(s, "r") as f:
-            u = f["PartType0/InternalEnergy"][:]
-        # the floor sets u = u_min exactly; 1e-15 allows the last bit
-        c.check(float(u.min()) >= u_min * (1 - 1e-15),
-                f"MinEgySpec: {os.path.basename(s)} min u = {u.min():.8g} >= {u_min}")
+    out, added, _ = got
     e = energy_rows(out)
     balance = abs(e[-1, 1] - e[0, 1] - added) / abs(e[0, 1])
     c.figure(f"MinEgySpec: E(0) {e[0, 1]:.12g}, E(end) {e[-1, 1]:.12g}, floor added {added:.6g}, "
@@ -145,46 +158,29 @@ def case_floor(args, c: Checker) -> None:
     c.check(added > 0 and balance < 1e-10,
             f"MinEgySpec: E(end) - E(0) = floor energy to {balance:.2e} < 1e-10")
     t_min = u_min / u_of_temperature(1.0, ionised=False)
-    r2, out2, total2, logged2 = floor_run(runner, work, "mingastemp", ic, MinGasTemp=t_min)
-    c.check(r2.returncode == 0, f"MinGasTemp {t_min:.6g} K: exit status {r2.returncode} == 0")
-    if r2.returncode != 0 or logged2 is None:
+    got = floor_run(c, runner, work, "MinGasTemp", ic, u_min, 1e-15, MinGasTemp=t_min)
+    if got is None:
         return
-    rel = abs(float(logged2.group(1)) / u_min - 1)
-    c.figure(f"MinGasTemp {t_min:.8g} K -> u_min {logged2.group(1)} (rel {rel:.1e})")
-    c.check(rel < 1e-12, f"MinGasTemp: u_min = {logged2.group(1)} equals {u_min} to {rel:.1e}")
+    out2, _, logged2 = got
+    rel = abs(logged2 / u_min - 1)
+    c.figure(f"MinGasTemp {t_min:.8g} K -> u_min {logged2!r} (rel {rel:.1e})")
+    c.check(rel < 1e-12, f"MinGasTemp: u_min = {logged2!r} equals {u_min} to {rel:.1e}")
     e2 = energy_rows(out2)
     same = abs(e2[-1, 1] - e[-1, 1]) / abs(e[-1, 1])
     # Floors equal to ~1e-16: the two runs differ at round-off only.
-    c.check(total2 is not None and same < 1e-9,
+    c.check(same < 1e-9,
             f"MinGasTemp: the same run as MinEgySpec (final energies differ by {same:.1e})")
 
 
 def case_floor_sph(args, c: Checker) -> None:
     """SPH evolves the entropic function: the floor must raise A so that u = u_min."""
-    from gadfly_ics import sod_ics, write_ics
-    work = fresh_dir(args.workdir)
-    ic = os.path.join(work, "ics")
-    write_ics(sod_ics(dim=1, npart=450), ic)
-    u_min = 1.35
-    r, out, total, _ = floor_run(Runner(args), work, "sph", ic, MinEgySpec=u_min)
-    c.check(r.returncode == 0, f"SPH MinEgySpec: exit status {r.returncode} == 0")
-    if r.returncode != 0:
-        return
-    c.check(total is not None and int(total.group(1)) > 0,
-            f"SPH MinEgySpec: floor events counted ({total and total.group(1)})")
-    for s in snapshots(out):
-        with h5py.File(s, "r") as f:
-            u = f["PartType0/InternalEnergy"][:]
-        # u = A rho^(gamma-1) / (gamma-1) of the raised A: u_min to the last bits
-        c.check(float(u.min()) >= u_min * (1 - 1e-12),
-                f"SPH MinEgySpec: {os.path.basename(s)} min u = {u.min():.12g} >= {u_min}")
+    work, ic = sod_ics_1d(args)
+    # u = A rho^(gamma-1) / (gamma-1) of the raised A: u_min to the last bits (1e-12).
+    floor_run(c, Runner(args), work, "SPH MinEgySpec", ic, 1.35, 1e-12, MinEgySpec=1.35)
 
 
 def case_timelimit(args, c: Checker) -> None:
-    from gadfly_ics import sod_ics, write_ics
-    work = fresh_dir(args.workdir)
-    ic = os.path.join(work, "ics")
-    write_ics(sod_ics(dim=1, npart=450), ic)
+    work, ic = sod_ics_1d(args)
     runner = Runner(args)
     limit = 2.0
     r, out, wall = run(runner, 2, os.path.join(work, "run"),
@@ -245,10 +241,7 @@ def case_maxmem(args, c: Checker) -> None:
 
 
 def case_activefrac(args, c: Checker) -> None:
-    from gadfly_ics import sod_ics, write_ics
-    work = fresh_dir(args.workdir)
-    ic = os.path.join(work, "ics")
-    write_ics(sod_ics(dim=1, npart=450), ic)
+    work, ic = sod_ics_1d(args)
     runner = Runner(args)
     counts = {}
     for frac in (0.0, 1.0):
