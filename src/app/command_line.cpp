@@ -1,6 +1,6 @@
 #include "gadfly/app/command_line.hpp"
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 
 namespace gadfly::app {
 

@@ -9,8 +9,8 @@
 
 #include "gadfly/app/command_line.hpp"
 #include "gadfly/build_config.hpp"
-#include "gadfly/core/config_info.hpp"
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/config_info.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/core/simulation.hpp"
 #include "gadfly/io/snapshot_writer.hpp"
 #include "gadfly/log/logger.hpp"

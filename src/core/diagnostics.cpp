@@ -53,7 +53,7 @@ void Simulation::log_step() {
   logs_->info(s);
   logs_->timebins(s, all, gas, act, timeline_.tick_length());
   write_statistics();
-  if constexpr (config::kHydro == config::HydroKind::MFM) report_mfm_counters(false);
+  scheme_.report_step(step_);
   timers_.stop();
   logs_->cpu(s, timers_, comm_.size());
   timers_.new_step();
@@ -70,17 +70,16 @@ void Simulation::write_statistics() {
   while (t >= settings_.time_begin + next_statistics_ * every) ++next_statistics_;
   // Kinetic and thermal energy of the state at t (predicted for inactive particles); momentum
   // from the drift velocities, which every pair impulse changes antisymmetrically.
-  const double gm1 = sph_settings_.gamma - 1;
+  using hydro::Scheme;
   double sums[6] = {0, 0, 0, 0, 0, 0};  // e_kin, e_th, p_x, p_y, p_z, mass
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     const bool gas = i < particles_.n_gas();
-    const Vec3& v = gas ? particles_.vel_pred[i] : particles_.vel[i];
+    const Vec3& v = particles_.vel_pred[i];
     const double m = particles_.mass[i];
     sums[0] += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     if (gas)
-      sums[1] += config::kHydro == config::HydroKind::MFM
-                     ? m * particles_.thermal_pred[i]
-                     : m * particles_.thermal_pred[i] * std::pow(particles_.rho[i], gm1) / gm1;
+      sums[1] +=
+          m * scheme_.eos().u_of<Scheme::kThermal>(particles_.rho[i], particles_.thermal_pred[i]);
     for (int d = 0; d < 3; ++d) sums[2 + d] += m * particles_.vel[i][d];
     sums[5] += m;
   }
@@ -91,43 +90,4 @@ void Simulation::write_statistics() {
 
 }  // namespace gadfly
 
-namespace gadfly {
-
-void Simulation::report_mfm_counters(bool final_report) {
-  // Safeguards are never silent (numerics.md 4.9.5, 4.11): a line for every step in which one
-  // fired, and the totals of the run at the end.
-  if (!final_report) mfm_totals_.merge(mfm_counters_);
-  const hydro::mfm::MfmCounters& c = final_report ? mfm_totals_ : mfm_counters_;
-  const auto& ch = c.pair.chain;
-  // The HLLC stages of the chain, the P* floor and the vacuum pre-check are routine (GIZMO's
-  // default path); the later stages, retries and energy safeguards get a line in their step.
-  const std::uint64_t serious = ch.pvrs_bad + ch.exact_bad + ch.first_order_retry +
-                                ch.zero_velocity_retry + ch.failures + c.pair.primary_fallbacks +
-                                c.dual_energy + c.u_floor + c.singular;
-  char buf[768];
-  std::snprintf(
-      buf, sizeof buf,
-      "MFM%s: pairs %llu, SPH-like faces %llu, first-order faces %llu, adiabatic faces "
-      "%llu, regularised matrices %llu, singular %llu; Riemann: solver fall-backs "
-      "%llu, HLLC(a) bad %llu, HLLC(b) bad %llu, PVRS bad %llu, exact bad %llu, "
-      "vacuum pre-check %llu, P* floor %llu, first-order retries %llu, zero-velocity "
-      "retries %llu; dual-energy %llu, u floor %llu, energy returned by neighbours %llu, "
-      "energy return capped %llu; %s energy error of the flux "
-      "exchange %.3e",
-      final_report ? " totals" : (" step " + std::to_string(step_)).c_str(),
-      (unsigned long long)c.pair.pairs, (unsigned long long)c.pair.sph_faces,
-      (unsigned long long)c.pair.first_order_faces, (unsigned long long)c.pair.adiabatic_faces,
-      (unsigned long long)c.regularised, (unsigned long long)c.singular,
-      (unsigned long long)c.pair.primary_fallbacks, (unsigned long long)ch.hllc_simple_bad,
-      (unsigned long long)ch.hllc_einfeldt_bad, (unsigned long long)ch.pvrs_bad,
-      (unsigned long long)ch.exact_bad, (unsigned long long)ch.vacuum_precheck,
-      (unsigned long long)ch.pressure_floor, (unsigned long long)ch.first_order_retry,
-      (unsigned long long)ch.zero_velocity_retry, (unsigned long long)c.dual_energy,
-      (unsigned long long)c.u_floor, (unsigned long long)c.energy_returned,
-      (unsigned long long)c.energy_unreturned, final_report ? "largest relative" : "relative",
-      final_report ? max_exchange_energy_error_ : exchange_energy_error_);
-  if (final_report || serious > 0) log::info(buf);
-  if (!final_report) mfm_counters_ = hydro::mfm::MfmCounters{};
-}
-
-}  // namespace gadfly
+namespace gadfly {}  // namespace gadfly

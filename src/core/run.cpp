@@ -1,7 +1,7 @@
 // The main loop: one iteration per sync point of the integer timeline (DESIGN.md section 1).
 #include <algorithm>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/core/simulation.hpp"
 #include "gadfly/log/logger.hpp"
 #include "gadfly/log/timers.hpp"
@@ -43,7 +43,7 @@ void Simulation::run() {
               " particle(s) raised to u_min, energy added " + log::format_g(floor_energy_, 17));
   if (stop_requested_ && current_time() < settings_.time_max) {  // TimeLimitCPU, synchronised
     if (last_snapshot_time_ != current_time()) write_snapshot();
-    if constexpr (config::kHydro == config::HydroKind::MFM) report_mfm_counters(true);
+    scheme_.report_run();
     log::info("END: stopped by TimeLimitCPU at time " + log::format_g(current_time(), 10) +
               " after " + std::to_string(step_) +
               " steps, before TimeMax = " + log::format_g(settings_.time_max, 10) +
@@ -52,7 +52,7 @@ void Simulation::run() {
     return;
   }
   close_segment();  // the snapshot at TimeMax
-  if constexpr (config::kHydro == config::HydroKind::MFM) report_mfm_counters(true);
+  scheme_.report_run();
   log::info("END: reached TimeMax = " + std::to_string(settings_.time_max) + " after " +
             std::to_string(step_) + " steps");
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "gadfly/hydro/h_solver.hpp"
+#include "gadfly/hydro/scheme.hpp"
 #include "gadfly/kernels/kernels.hpp"
 
 namespace gadfly {
@@ -61,7 +62,7 @@ DensitySettings read_density_settings(const params::ParameterSet& p) {
   s.des_num_ngb = p.get_double("DesNumNgb");
   if (s.des_num_ngb <= 0)
     s.des_num_ngb = kernels::recommended_neighbours<kernels::DefaultKernel<kDim>>(
-        config::kHydro == config::HydroKind::MFM);
+        hydro::Scheme::kMeshless);
   const double dev = p.get_double("MaxNumNgbDeviation");
   s.max_num_ngb_deviation = dev > 0 ? dev : hydro::default_ngb_tolerance(s.des_num_ngb);
   s.max_hsml = p.get_double("MaxHsml");

@@ -8,8 +8,8 @@
 #include <stdexcept>
 
 #include "gadfly/build_config.hpp"
-#include "gadfly/core/config_info.hpp"
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/config_info.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/io/ic_reader.hpp"
 #include "gadfly/io/snapshot_writer.hpp"
 #include "gadfly/log/logger.hpp"
@@ -49,20 +49,13 @@ Simulation::Simulation(const mpi::Communicator& comm, params::ParameterSet param
       params_(std::move(params)),
       settings_(read_run_settings(params_)),
       density_settings_(read_density_settings(params_)),
+      scheme_(params_),
       overwrite_(overwrite),
       decomposition_(domain::DomainParams{settings_.domain_count_slack,
                                           settings_.domain_imbalance_tolerance - 1.0,
                                           1.0 / settings_.top_node_factor}),
       timers_({"domain", "treebuild", "density", "hydro", "drift", "timeline", "io", "logs"}) {
-  sph_settings_ = hydro::sph::read_sph_settings(params_);
-  if constexpr (config::kHydro == config::HydroKind::MFM)
-    mfm_settings_ = hydro::mfm::read_mfm_settings(params_);
-  courant_fac_ = params_.get_double("CourantFac");
-  std::string scheme(config::kHydroName);
-  if constexpr (config::kHydro == config::HydroKind::MFM)
-    scheme += " (Riemann " + std::string(config::kRiemannName) + ", limiters " +
-              std::string(config::kLimiterName) + ")";
-  log::info("HYDRO: " + scheme + " with the " + std::string(config::kKernelName) +
+  log::info("HYDRO: " + scheme_.description() + " with the " + std::string(config::kKernelName) +
             " kernel, DesNumNgb " + std::to_string(density_settings_.des_num_ngb) +
             (params_.get_double("DesNumNgb") > 0 ? "" : " (the kernel's recommended number)"));
   wall_start_ = log::wall_seconds();

@@ -2,17 +2,14 @@
 #include <algorithm>
 #include <cmath>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/core/simulation.hpp"
 #include "gadfly/hydro/density.hpp"
-#include "gadfly/hydro/mfm/mfm_scheme.hpp"
 #include "gadfly/log/logger.hpp"
 #include "gadfly/tree/geometry.hpp"
 
 namespace gadfly {
-namespace {
-constexpr bool kMfm = config::kHydro == config::HydroKind::MFM;
-}  // namespace
+using hydro::Scheme;
 
 void Simulation::start_segment(double t_begin) {
   segment_begin_ = t_begin;
@@ -67,18 +64,10 @@ void Simulation::drift_to(IntTime ti) {
   const double t_old = current_time();
   const double t_new = ti == time::kTimelineEnd ? segment_end_ : timeline_.time_of(ti);
   const double dt = t_new - t_old;
+  const std::size_t n_gas = particles_.n_gas();
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     Vec3& x = particles_.pos[i];
-    Vec3 v = particles_.vel[i];
-    if (kMfm && i < particles_.n_gas()) {
-      // MFM drifts the gas with its own predicted mid-interval velocity, v_sync + a (t_mid -
-      // t_sync), not with the pair-prepaid velocity: a particle whose neighbours sit in other
-      // bins has prepaid half-impulses over unequal intervals, which cancel in the sum of the
-      // forces but not in the velocity, and drifting with it broke second order across bins
-      // (sound-wave test; numerics.md 5.4 "the particle velocity used for drifting").
-      for (int d = 0; d < 3; ++d)
-        v[d] = particles_.vel_pred[i][d] + 0.5 * particles_.acc_hydro[i][d] * dt;
-    }
+    const Vec3 v = i < n_gas ? scheme_.drift_velocity(particles_, i, dt) : particles_.vel[i];
     for (int d = 0; d < kDim; ++d) {
       x[d] += v[d] * dt;
       if (box_.periodic[d]) {
@@ -92,7 +81,7 @@ void Simulation::drift_to(IntTime ti) {
   // Predicted state of the gas for use as neighbours (numerics.md 5.3 step 1, GIZMO): velocity
   // and entropic function from the last rates (entropy at most halved), density and H from div v.
   const double h_cap = tree::max_search_radius<kDim>(box_);
-  const double gamma = sph_settings_.gamma;
+  const hydro::IdealGas& eos = scheme_.eos();
   for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
     for (int d = 0; d < 3; ++d) particles_.vel_pred[i][d] += particles_.acc_hydro[i][d] * dt;
     particles_.thermal_pred[i] =
@@ -101,9 +90,9 @@ void Simulation::drift_to(IntTime ti) {
     const double phi = std::clamp(particles_.div_v[i] * dt, -0.3, 0.3);
     particles_.rho[i] *= std::exp(-phi);
     particles_.hsml[i] = std::min(particles_.hsml[i] * std::exp(phi / kDim), h_cap);
-    particles_.pressure[i] = kMfm ? (gamma - 1) * particles_.rho[i] * particles_.thermal_pred[i]
-                                  : particles_.thermal_pred[i] * std::pow(particles_.rho[i], gamma);
-    particles_.sound_speed[i] = std::sqrt(gamma * particles_.pressure[i] / particles_.rho[i]);
+    particles_.pressure[i] =
+        eos.pressure<Scheme::kThermal>(particles_.rho[i], particles_.thermal_pred[i]);
+    particles_.sound_speed[i] = eos.sound_speed(particles_.rho[i], particles_.pressure[i]);
   }
   ti_current_ = ti;
 }
@@ -146,14 +135,11 @@ void Simulation::compute_density() {
   opts.max_hsml = density_settings_.max_hsml;
   opts.min_hsml = density_settings_.min_gas_hsml;
   opts.guess_hsml = !has_smoothing_lengths_;
-  opts.own_mass_density = kMfm;
-  opts.mfm_neighbour_control = kMfm && mfm_settings_.neighbour_control;
+  scheme_.density_options(opts);
   if (!gas_initialised_) {  // sound speeds from u for the first signal speeds
-    for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
-      particles_.vel_pred[i] = particles_.vel[i];
-      particles_.sound_speed[i] =
-          std::sqrt(sph_settings_.gamma * (sph_settings_.gamma - 1) * particles_.u[i]);
-    }
+    particles_.vel_pred = particles_.vel;
+    for (std::size_t i = 0; i < particles_.n_gas(); ++i)
+      particles_.sound_speed[i] = scheme_.eos().sound_speed_from_u(particles_.u[i]);
   }
   for (std::size_t i : active) particles_.div_v_prev[i] = particles_.div_v[i];
   const hydro::DensityStats st = hydro::compute_density(comm_, box_, particles_, active, opts);
@@ -165,41 +151,22 @@ void Simulation::compute_density() {
                  "smoothing-length limit (MaxHsml or half the periodic box) with N != DesNumNgb");
   has_smoothing_lengths_ = true;
   log::ScopedTimer t(timers_, kHydro);
-  if constexpr (kMfm) {
-    if (!gas_initialised_) {
-      for (std::size_t i : active)
-        particles_.thermal[i] = particles_.thermal_pred[i] = particles_.u[i];
-      gas_initialised_ = true;
-    }
-    hydro::mfm::update_pressure(particles_, active, mfm_settings_.pair.gamma);
-    const auto st = hydro::mfm::compute_gradients(comm_, box_, particles_, active, mfm_settings_,
-                                                  ti_current_, mfm_counters_, mfm_lists_);
-    timers_.add(kTreeBuild, st.tree_seconds);
-    for (std::size_t i = particles_.n_gas(); i < particles_.size(); ++i) particles_.cost[i] = 1;
-    return;
-  }
-  if (!gas_initialised_) {
-    hydro::sph::init_entropy(particles_, active, sph_settings_.gamma);
-    for (std::size_t i : active)
-      particles_.alpha[i] =
-          sph_settings_.viscosity_switch == 2 ? sph_settings_.alpha_min : sph_settings_.alpha_visc;
+  const bool first_call = !gas_initialised_;
+  if (first_call) {
+    scheme_.init_gas(particles_, active);
     gas_initialised_ = true;
-  } else {
-    hydro::sph::update_pressure(particles_, active, sph_settings_.gamma);
-    if (sph_settings_.viscosity_switch == 2) {
-      std::vector<double> dt(active.size());
-      for (std::size_t k = 0; k < active.size(); ++k)
-        dt[k] = (ti_current_ - particles_.ti_begin[active[k]]) * timeline_.tick_length();
-      hydro::sph::update_viscosity_alpha(particles_, active, dt, sph_settings_);
-    }
   }
+  const hydro::LoopTimes lt =
+      scheme_.after_density(comm_, box_, particles_, active, sync_point(ti_current_), first_call);
+  timers_.add(kTreeBuild, lt.tree_seconds);
   for (std::size_t i = particles_.n_gas(); i < particles_.size(); ++i) particles_.cost[i] = 1;
 }
 
 void Simulation::assign_time_steps() {
   log::ScopedTimer t(timers_, kTimeline);
   const bool segment_end = ti_current_ == stop_tick();
-  const bool limiter = sph_settings_.wake_factor > 0;
+  const hydro::WakeUpSettings& wake = scheme_.wake();
+  const bool limiter = wake.wake_factor > 0;
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     if (!is_active(i)) continue;
     if (segment_end) {  // no new step in this segment: the pairs pay their arrears only
@@ -209,20 +176,11 @@ void Simulation::assign_time_steps() {
     double dt = settings_.max_size_timestep;
     const char* criterion = "MaxSizeTimestep";
     const bool gas = i < particles_.n_gas();
-    if (kMfm && gas && particles_.vsig_max[i] > 0) {
-      // GIZMO CFL: dt = C dx / (v_sig / 2), dx = V^(1/D) (numerics.md 5.1).
-      const double dx = std::pow(particles_.mass[i] / particles_.rho[i], 1.0 / kDim);
-      const double dt_cfl = courant_fac_ * dx / (0.5 * particles_.vsig_max[i]);
-      if (dt_cfl < dt) {
-        dt = dt_cfl;
-        criterion = "CFL (CourantFac dx / (v_sig / 2))";
-      }
-    } else if (gas && particles_.vsig_max[i] > 0) {
-      // GADGET-2 CFL on the kernel support: dt = C H / max_j v_sig,ij (numerics.md 3.5).
-      const double dt_cfl = courant_fac_ * particles_.hsml[i] / particles_.vsig_max[i];
-      if (dt_cfl < dt) {
-        dt = dt_cfl;
-        criterion = "CFL (CourantFac H / v_sig)";
+    if (gas) {
+      const hydro::CflStep cfl = scheme_.cfl_step(particles_, i);
+      if (cfl.dt < dt) {
+        dt = cfl.dt;
+        criterion = cfl.criterion;
       }
     }
     if (settings_.min_size_timestep > 0 && dt < settings_.min_size_timestep) {
@@ -236,7 +194,7 @@ void Simulation::assign_time_steps() {
     int bin = timeline_.bin_for_step(dt);
     // SWIFT's neighbour bin rule: at most max_bin_delta bins above the smallest neighbour.
     if (gas && limiter && particles_.min_ngb_bin[i] > 0)
-      bin = std::min(bin, particles_.min_ngb_bin[i] + sph_settings_.max_bin_delta);
+      bin = std::min(bin, particles_.min_ngb_bin[i] + wake.max_bin_delta);
     bin = time::Timeline::aligned_bin(ti_current_, std::max(bin, 1));
     // A run limit moved the next full sync point before the segment's end: no step may cross it
     // (stop_tick() is a multiple of every bin up to the largest step, so all land on it).
@@ -249,24 +207,19 @@ void Simulation::assign_time_steps() {
 
 void Simulation::compute_hydro_forces() {
   wake_ups_ = 0;
+  // What an active particle paid beyond now belongs to its last step: every force of this sync
+  // point prepays its new step afresh (mode C, numerics.md 5.4), for every type.
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    if (is_active(i)) particles_.prepaid_vel[i] = {0, 0, 0};
   const auto active = active_gas();
   if (comm_.sum(static_cast<long long>(particles_.n_gas())) == 0) return;
   // The next sync point: a woken particle ends its step there (GIZMO's choice, numerics 5.5).
   const IntTime next = earliest_step_end(true);
-  if constexpr (kMfm) {
-    const auto st =
-        hydro::mfm::compute_fluxes(comm_, box_, particles_, active, mfm_settings_, ti_current_,
-                                   next, timeline_.tick_length(), mfm_counters_, mfm_lists_);
-    timers_.add(kTreeBuild, st.tree_seconds);
-    timers_.add(kHydro, st.loop_seconds);
-    exchange_energy_error_ = st.exchange_energy_error;
-    max_exchange_energy_error_ = std::max(max_exchange_energy_error_, exchange_energy_error_);
-  } else {
-    const auto st = hydro::sph::compute_forces(comm_, box_, particles_, active, sph_settings_,
-                                               ti_current_, next, timeline_.tick_length());
-    timers_.add(kTreeBuild, st.tree_seconds);
-    timers_.add(kHydro, st.loop_seconds);
-  }
+  hydro::SyncPoint sp = sync_point(ti_current_);
+  sp.next_sync = next;
+  const hydro::LoopTimes lt = scheme_.compute_forces(comm_, box_, particles_, active, sp);
+  timers_.add(kTreeBuild, lt.tree_seconds);
+  timers_.add(kHydro, lt.loop_seconds);
   // Cut the flagged steps short; the pairs of this sync point saw the old ends.
   long long woken = 0;
   for (std::size_t j = 0; j < particles_.n_gas(); ++j) {
@@ -282,29 +235,12 @@ void Simulation::compute_hydro_forces() {
 
 void Simulation::finish_step() {
   log::ScopedTimer t(timers_, kTimeline);
-  const double gm1 = sph_settings_.gamma - 1;
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     if (!is_active(i)) continue;
-    if (i < particles_.n_gas()) {
-      // The synchronised state: everything paid so far minus what was paid beyond now.
-      for (int d = 0; d < 3; ++d)
-        particles_.vel_pred[i][d] = particles_.vel[i][d] - particles_.prepaid_vel[i][d];
-      if constexpr (kMfm) {
-        // MFM books the prepaid part as total specific energy: u = e - e_prepaid - v_sync^2/2
-        // with e = u_mid + v_mid^2/2, so the synchronised state holds exactly what was paid.
-        double v2 = 0, w2 = 0;
-        for (int d = 0; d < 3; ++d) {
-          v2 += particles_.vel[i][d] * particles_.vel[i][d];
-          w2 += particles_.vel_pred[i][d] * particles_.vel_pred[i][d];
-        }
-        particles_.thermal_pred[i] =
-            particles_.thermal[i] + 0.5 * v2 - particles_.prepaid_thermal[i] - 0.5 * w2;
-      } else {
-        particles_.thermal_pred[i] = particles_.thermal[i] - particles_.prepaid_thermal[i];
-      }
-      particles_.u[i] = kMfm ? particles_.thermal_pred[i]
-                             : particles_.thermal_pred[i] * std::pow(particles_.rho[i], gm1) / gm1;
-    }
+    // The synchronised state: everything paid so far minus what was paid beyond now.
+    for (int d = 0; d < 3; ++d)
+      particles_.vel_pred[i][d] = particles_.vel[i][d] - particles_.prepaid_vel[i][d];
+    if (i < particles_.n_gas()) scheme_.synchronise(particles_, i);
     particles_.time_bin[i] =
         static_cast<std::int8_t>(time::bin_of_step(particles_.ti_end_new[i] - ti_current_));
     particles_.ti_begin[i] = ti_current_;
@@ -319,13 +255,14 @@ void Simulation::apply_energy_floor() {
   // u_min; the prepaid part is unchanged, so the floor acts on the state the next step starts
   // from (GADGET-4 applies its floor in the kick in the same way). The floor adds energy on
   // purpose; it is counted and its energy reported, so that conservation checks can subtract it.
-  const double gm1 = sph_settings_.gamma - 1, u_min = settings_.u_floor;
+  const double u_min = settings_.u_floor;
   double sums[2] = {0, 0};  // events, energy added
   for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
     if (particles_.ti_begin[i] != ti_current_ || particles_.u[i] >= u_min) continue;
     const double du = u_min - particles_.u[i];
     // MFM evolves u itself; SPH the entropic function A = (gamma - 1) u / rho^(gamma - 1).
-    const double d_thermal = kMfm ? du : du * gm1 / std::pow(particles_.rho[i], gm1);
+    const double d_thermal =
+        scheme_.eos().thermal_change_of_du<Scheme::kThermal>(particles_.rho[i], du);
     particles_.thermal[i] += d_thermal;
     particles_.thermal_pred[i] += d_thermal;
     particles_.u[i] = u_min;

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/domain/decomposition.hpp"
 
 namespace gadfly::domain {

@@ -5,7 +5,7 @@
 #include <limits>
 #include <string>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/domain/decomposition.hpp"
 #include "gadfly/mpi/exchange_plan.hpp"
 

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <sstream>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/io/hdf5_helpers.hpp"
 
 namespace gadfly::io::detail {

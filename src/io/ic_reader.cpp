@@ -9,7 +9,7 @@
 #include <set>
 #include <sstream>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/io/hdf5_helpers.hpp"
 #include "gadfly/log/logger.hpp"
 #include "gadfly/particles/field_registry.hpp"

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 
 namespace gadfly::io {
 namespace {

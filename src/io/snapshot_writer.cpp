@@ -3,7 +3,7 @@
 
 #include <cstdlib>
 
-#include "gadfly/core/config_info.hpp"
+#include "gadfly/base/config_info.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,7 +13,7 @@
 #include <limits>
 
 #include "gadfly/build_config.hpp"
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/io/hdf5_helpers.hpp"
 #include "gadfly/particles/field_registry.hpp"
 

@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 
 namespace gadfly::log {
 namespace {

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cstdlib>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 
 namespace gadfly::mpi {
 

@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 
 namespace gadfly::mpi {
 

@@ -1,4 +1,4 @@
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 
 #include <mpi.h>
 

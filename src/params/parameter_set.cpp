@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "internal.hpp"
 
 namespace gadfly::params {

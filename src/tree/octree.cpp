@@ -7,7 +7,7 @@
 #include <numeric>
 #include <string>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 
 namespace gadfly::tree {
 

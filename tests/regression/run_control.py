@@ -35,7 +35,7 @@ import numpy as np
 from gadfly_testlib import Checker, Runner, common_parser, fresh_dir, setup_paths, write_params
 
 # CODATA 2018 and GADGET-4's primordial hydrogen fraction: an independent evaluation of the
-# conversion that src/core/units.hpp implements.
+# conversion that include/gadfly/base/units.hpp implements.
 K_B, M_P, X_H = 1.380649e-16, 1.67262192e-24, 0.76
 GAMMA = 5.0 / 3.0
 V_UNIT = 1e5  # UnitVelocity_in_cm_per_s default: u in (km/s)^2

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <random>
 
-#include "gadfly/core/types.hpp"
+#include "gadfly/base/types.hpp"
 #include "gadfly/mpi/exchange_plan.hpp"
 
 using gadfly::Vec3;

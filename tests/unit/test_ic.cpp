@@ -14,7 +14,7 @@
 #include <limits>
 #include <set>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/io/hdf5_helpers.hpp"
 #include "gadfly/io/ic_reader.hpp"
 #include "gadfly/mpi/communicator.hpp"

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <string>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/io/output_schedule.hpp"
 #include "gadfly/mpi/communicator.hpp"
 

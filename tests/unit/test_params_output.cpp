@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/params/parameters.hpp"
 
 namespace fs = std::filesystem;

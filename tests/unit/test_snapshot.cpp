@@ -12,7 +12,7 @@
 #include <fstream>
 #include <iterator>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/io/hdf5_helpers.hpp"
 #include "gadfly/io/ic_reader.hpp"
 #include "gadfly/io/snapshot_writer.hpp"

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "gadfly/core/types.hpp"
-#include "gadfly/core/units.hpp"
+#include "gadfly/base/types.hpp"
+#include "gadfly/base/units.hpp"
 #include "gadfly/params/parameters.hpp"
 
 namespace gadfly {

@@ -12,11 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "gadfly/core/box.hpp"
+#include "gadfly/base/box.hpp"
 #include "gadfly/core/run_settings.hpp"
 #include "gadfly/domain/decomposition.hpp"
-#include "gadfly/hydro/mfm/mfm_scheme.hpp"
-#include "gadfly/hydro/sph/sph_force.hpp"
+#include "gadfly/hydro/scheme.hpp"
 #include "gadfly/io/output_schedule.hpp"
 #include "gadfly/log/log_files.hpp"
 #include "gadfly/log/timers.hpp"
@@ -56,7 +55,6 @@ class Simulation {
   void write_snapshot();
   void write_statistics();
   void log_step();
-  void report_mfm_counters(bool final_report);
   void check_run_limits();
   void apply_energy_floor();
 
@@ -74,19 +72,14 @@ class Simulation {
   /// run limit (TimeLimitCPU) asked the run to stop.
   IntTime stop_tick() const { return ti_stop_; }
   double current_time() const;
+  /// The sync point at tick now for the scheme's loops (next_sync: now until known).
+  hydro::SyncPoint sync_point(IntTime now) const { return {now, now, timeline_.tick_length()}; }
 
   const mpi::Communicator& comm_;
   params::ParameterSet params_;
   RunSettings settings_;
   DensitySettings density_settings_;
-  hydro::sph::SphSettings sph_settings_;
-  hydro::mfm::MfmSettings mfm_settings_;  ///< read in MFM builds only
-  hydro::mfm::MfmCounters mfm_counters_;  ///< MFM safeguards of the current step
-  hydro::mfm::NeighbourLists mfm_lists_;  ///< gradient loop -> flux loop, one sync point
-  hydro::mfm::MfmCounters mfm_totals_;    ///< MFM safeguards of the run
-  double exchange_energy_error_ = 0;      ///< MFM: relative energy change of this exchange
-  double max_exchange_energy_error_ = 0;  ///< MFM: largest of the run
-  double courant_fac_ = 0.15;
+  hydro::Scheme scheme_;  ///< the hydro scheme's hooks (hydro/scheme.hpp)
   bool overwrite_;
 
   Box box_;

@@ -17,7 +17,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "gadfly/core/box.hpp"
+#include "gadfly/base/box.hpp"
 #include "gadfly/domain/peano.hpp"
 #include "gadfly/mpi/communicator.hpp"
 #include "gadfly/particles/particle_store.hpp"

@@ -14,8 +14,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "gadfly/core/box.hpp"
-#include "gadfly/core/types.hpp"
+#include "gadfly/base/box.hpp"
+#include "gadfly/base/types.hpp"
 
 namespace gadfly::domain {
 

@@ -10,7 +10,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "gadfly/core/box.hpp"
+#include "gadfly/base/box.hpp"
 #include "gadfly/mpi/communicator.hpp"
 #include "gadfly/particles/particle_store.hpp"
 

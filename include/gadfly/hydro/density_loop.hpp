@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/hydro/density.hpp"
 #include "gadfly/hydro/h_solver.hpp"
 #include "gadfly/kernels/kernels.hpp"

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "gadfly/core/box.hpp"
-#include "gadfly/core/types.hpp"
+#include "gadfly/base/box.hpp"
+#include "gadfly/base/types.hpp"
 #include "gadfly/mpi/communicator.hpp"
 #include "gadfly/particles/particle_store.hpp"
 

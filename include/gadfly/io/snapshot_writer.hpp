@@ -15,8 +15,8 @@
 #include <variant>
 #include <vector>
 
-#include "gadfly/core/box.hpp"
-#include "gadfly/core/units.hpp"
+#include "gadfly/base/box.hpp"
+#include "gadfly/base/units.hpp"
 #include "gadfly/mpi/communicator.hpp"
 #include "gadfly/particles/particle_store.hpp"
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "gadfly/core/types.hpp"
+#include "gadfly/base/types.hpp"
 #include "gadfly/log/timers.hpp"
 
 namespace gadfly::log {

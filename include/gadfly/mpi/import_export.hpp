@@ -36,8 +36,8 @@
 #include <type_traits>
 #include <vector>
 
-#include "gadfly/core/box.hpp"
-#include "gadfly/core/types.hpp"
+#include "gadfly/base/box.hpp"
+#include "gadfly/base/types.hpp"
 #include "gadfly/mpi/communicator.hpp"
 
 namespace gadfly::mpi {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "gadfly/build_config.hpp"
-#include "gadfly/core/types.hpp"
+#include "gadfly/base/types.hpp"
 
 namespace gadfly::particles {
 
@@ -30,6 +30,10 @@ class ParticleStore {
   std::vector<IntTime> ti_end;        ///< end of the current step (earlier than scheduled if woken)
   std::vector<IntTime> ti_wake;       ///< when the current step was cut short by a wake-up, or -1
   std::vector<IntTime> ti_end_new;    ///< end of the step being assigned at this sync point
+  std::vector<Vec3> vel_pred;         ///< velocity at the current time (predicted if inactive)
+  std::vector<Vec3> prepaid_vel;      ///< velocity change already paid beyond the last sync
+  std::vector<Vec3> acc_grav;         ///< gravitational acceleration of the last evaluation
+  std::vector<double> potential;      ///< gravitational potential of the last evaluation
   // --- gas only --------------------------------------------------------------------------
   std::vector<double> u;              ///< specific internal energy
   std::vector<double> hsml;           ///< kernel support radius H (GADGET "SmoothingLength")
@@ -41,14 +45,12 @@ class ParticleStore {
   std::vector<double> drho_dh;        ///< d rho_i / d H_i (for the grad-h terms, numerics.md 2.4)
   std::vector<double> vsig_max;       ///< largest pair signal speed seen by the particle
   std::vector<std::int8_t> min_ngb_bin;  ///< smallest time bin among the neighbours
-  std::vector<Vec3> vel_pred;         ///< velocity at the current time (predicted if inactive)
   std::vector<double> thermal_pred;   ///< thermal variable now (predicted if inactive)
   std::vector<double> pressure;       ///< pressure now
   std::vector<double> sound_speed;    ///< sound speed now
   std::vector<Vec3> acc_hydro;        ///< hydrodynamic acceleration of the last evaluation
   std::vector<double> dthermal_dt;    ///< rate of change of the thermal variable, last evaluation
   std::vector<std::int8_t> wake_flag;  ///< set by a neighbour: cut the current step short
-  std::vector<Vec3> prepaid_vel;      ///< velocity change already paid beyond the last sync
   std::vector<double> prepaid_thermal;  ///< thermal-variable change paid beyond the last sync
   /// The evolved thermal variable, including what was paid beyond the last sync: the entropic
   /// function A = P / rho^gamma for SPH, the specific internal energy u for MFM.
@@ -80,13 +82,14 @@ class ParticleStore {
   void for_each_column(F&& f) {
     f(pos); f(vel); f(mass); f(id); f(type); f(key); f(cost);
     f(time_bin); f(ti_begin); f(ti_end); f(ti_wake); f(ti_end_new);
+    f(vel_pred); f(prepaid_vel); f(acc_grav); f(potential);
   }
   /// Call f(column) for every gas-only column.
   template <class F>
   void for_each_gas_column(F&& f) {
     f(u); f(hsml); f(rho); f(omega); f(div_v); f(curl_v); f(num_ngb); f(drho_dh); f(vsig_max);
-    f(min_ngb_bin); f(vel_pred); f(thermal_pred); f(pressure); f(sound_speed); f(acc_hydro); f(dthermal_dt); f(wake_flag);
-    f(prepaid_vel); f(prepaid_thermal); f(thermal); f(balsara); f(alpha); f(div_v_prev); f(shock_r);
+    f(min_ngb_bin); f(thermal_pred); f(pressure); f(sound_speed); f(acc_hydro); f(dthermal_dt); f(wake_flag);
+    f(prepaid_thermal); f(thermal); f(balsara); f(alpha); f(div_v_prev); f(shock_r);
     if constexpr (config::kHydro == config::HydroKind::MFM) {
       f(gradmat); f(n_cond); f(fce); f(grad_rho); f(grad_p); f(grad_vel);
     }

@@ -13,7 +13,7 @@
 
 #include <algorithm>
 
-#include "gadfly/core/types.hpp"
+#include "gadfly/base/types.hpp"
 #include "gadfly/particles/particle_store.hpp"
 #include "gadfly/time/timeline.hpp"
 

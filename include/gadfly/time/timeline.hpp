@@ -7,7 +7,7 @@
 
 #include <cstdint>
 
-#include "gadfly/core/types.hpp"
+#include "gadfly/base/types.hpp"
 
 namespace gadfly::time {
 

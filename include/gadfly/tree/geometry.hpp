@@ -10,12 +10,12 @@
 #include <array>
 #include <cmath>
 
-#include "gadfly/core/box.hpp"
-#include "gadfly/core/types.hpp"
+#include "gadfly/base/box.hpp"
+#include "gadfly/base/types.hpp"
 
 namespace gadfly::tree {
 
-/// The simulation volume (core/box.hpp), shared with the rest of the code.
+/// The simulation volume (base/box.hpp), shared with the rest of the code.
 using Box = gadfly::Box;
 
 /// Wrap one separation component d to its nearest image on an axis of length L (half_L = L/2):

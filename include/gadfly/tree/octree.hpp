@@ -36,7 +36,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "gadfly/core/types.hpp"
+#include "gadfly/base/types.hpp"
 #include "gadfly/tree/geometry.hpp"
 
 namespace gadfly::tree {

@@ -11,9 +11,10 @@
 #include <cstdio>
 #include <string>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/hydro/mfm/mfm_config.hpp"
 #include "gadfly/hydro/mfm/mfm_scheme.hpp"
+#include "gadfly/hydro/pair_loop.hpp"
 #include "gadfly/mpi/import_export.hpp"
 #include "gadfly/time/timeline.hpp"
 #include "gadfly/tree/octree.hpp"
@@ -250,8 +251,8 @@ MfmSettings read_mfm_settings(const params::ParameterSet& p) {
   s.pair.entropic_switch = p.get_int("MfmEntropicSwitch") != 0;
   s.dual_energy_eta = p.get_double("MfmDualEnergyEta");
   s.neighbour_control = p.get_int("MfmNeighbourControl") != 0;
-  s.wake_factor = p.get_double("WakeUpFactor");
-  s.max_bin_delta = static_cast<int>(p.get_int("TimeBinNeighbourMaxDelta"));
+  s.wake.wake_factor = p.get_double("WakeUpFactor");
+  s.wake.max_bin_delta = static_cast<int>(p.get_int("TimeBinNeighbourMaxDelta"));
   // numerics.md 4.6.1 and 0.1: d_i = max(H_i, r_max), no overshoot by default. GIZMO's
   // pure-hydro form (d = H, s = 0.1) measured worse here (Sod 3D 147k L1(rho) 0.0135 vs 0.0133,
   // Toro 123 L1(P) +40 %, Sedov 3D shock scatter x3), so it is an option, not the default.
@@ -278,11 +279,10 @@ MfmSettings read_mfm_settings(const params::ParameterSet& p) {
 }
 
 MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
-                        const std::vector<std::size_t>& active, const MfmSettings& s, IntTime now,
-                        IntTime next_sync, double tick, MfmCounters& counters,
-                        const NeighbourLists& lists) {
+                        const std::vector<std::size_t>& active, const MfmSettings& s,
+                        const SyncPoint& sp, MfmCounters& counters, const NeighbourLists& lists) {
   MfmStats stats;
-  const auto t0 = std::chrono::steady_clock::now();
+  const IntTime now = sp.now;
   const std::size_t n_gas = p.n_gas();
   // With valid lists, local queries replay them; the tree serves imported queries only (and
   // every query when the lists are stale).
@@ -292,101 +292,83 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
     slot_of.assign(n_gas, 0);
     for (std::size_t k = 0; k < active.size(); ++k) slot_of[active[k]] = std::uint32_t(k);
   }
-  tree::Octree<D> tree;
-  if (!have_lists || comm.size() > 1) {
-    tree.build(p.pos.data(), n_gas, box);
-    tree.update_hmax(p.hsml.data());
-  }
+  GasTree gas = GasTree::make(comm, box, p, !have_lists || comm.size() > 1);
   const int me = comm.rank();
   const tree::PeriodicWrap wrap(box);
-  std::vector<Vec3> gas_pos(p.pos.begin(), p.pos.begin() + n_gas);
-  const auto extents = mpi::DomainExtents::gather(comm, gas_pos, &p.hsml, box);
   const auto t1 = std::chrono::steady_clock::now();
-  stats.tree_seconds = std::chrono::duration<double>(t1 - t0).count();
+  stats.tree_seconds = gas.seconds;
   const double e_before = comm.ordered_sum(energy_of_gas(p));
 
   for (std::size_t i : active) {
     p.acc_hydro[i] = {0, 0, 0};
     p.dthermal_dt[i] = 0;
-    p.prepaid_vel[i] = {0, 0, 0};
     p.prepaid_thermal[i] = 0;
   }
-  const double half_tick = 0.5 * tick;
+  const double half_tick = 0.5 * sp.tick;
   std::vector<Exchange> exchange(n_gas);  // net (dp, dE) of each local particle
   MfmCounters local;
   std::vector<FailedPair> failures;
   const double eta = s.dual_energy_eta;
 
-  mpi::import_export<MfmSide, FluxResult>(
-      comm, extents, box, active,
+  for_each_active_pair<MfmSide, FluxResult>(
+      comm, gas.extents, box, p, active, sp, s.wake,
       [&](std::size_t i) {
         MfmSide side = side_of(p, i);
         side.rank = me;
         side.slot = have_lists ? slot_of[i] : 0;
         return side;
       },
-      [&](const MfmSide& a) {
-        FluxResult res;
-        const bool a_active = a.sched.end == now;
-        const int a_bin = time::bin_of_step(a.sched.end_new - now);
-        const bool use_list = have_lists && a.rank == me;
-        for_each_listed_or_walk(
-            tree, wrap, lists, use_list, a.slot, p.pos.data(), a.pos, a.radius,
-            [&](std::size_t j, const Vec3& dx, double r2) {
-              if (p.id[j] == a.id || r2 == 0) return;
-              const bool j_active = p.ti_end[j] == now;
-              // Each pair once: an active pair by its lower ID, a mixed pair by the active side.
-              if (j_active && a_active && p.id[j] < a.id) return;
-              const MfmSide b = side_of(p, j);  // gathered from the columns, no per-step table
-              const double r = std::sqrt(r2);
-              const PairFlux f = pair_flux<D, Kernel, BuildSolver, BuildFaceLimiter>(
-                  a, b, dx, r, s.pair, local.pair);
-              ++res.pairs;
-              res.vsig = std::max(res.vsig, f.vsig);
-              if (f.failed) {
-                ++res.failed;
-                failures.push_back({a.id, p.id[j], a.pos, a.rho, a.P, b.rho, b.P});
-                return;
-              }
-              const time::PairWeight w = time::pair_weight(a.sched, b.sched, now);
-              const double wt = w.weight2 * half_tick, wp = w.prepaid2 * half_tick;
-              Vec3 dp_j, pre_j;
-              for (int d = 0; d < 3; ++d) {
-                res.dp[d] += f.dp_dt[d] * wt;
-                res.dp_prepaid[d] += f.dp_dt[d] * wp;
-                res.dp_dt[d] += f.dp_dt[d];
-                dp_j[d] = -f.dp_dt[d] * wt;
-                pre_j[d] = -f.dp_dt[d] * wp;
-              }
-              res.dE += f.dE_dt * wt;
-              res.dE_prepaid += f.dE_dt * wp;
-              res.dE_dt += f.dE_dt;
-              // The partner (local here, whatever rank the query came from) gets the opposite,
-              // collected and applied once after the loop (order-independent; the dual-energy
-              // switch and the u floor then see the net exchange of the sync point).
-              Exchange& e = exchange[j];
-              for (int d = 0; d < 3; ++d) {
-                e.dp[d] += dp_j[d];
-                e.dp_prepaid[d] += pre_j[d];
-              }
-              e.dE -= f.dE_dt * wt;
-              e.dE_prepaid -= f.dE_dt * wp;
-              const double mj = p.mass[j];
-              if (j_active) {  // rates for the prediction are kept for active particles only
-                double vdp = 0;
-                for (int d = 0; d < 3; ++d) {
-                  p.acc_hydro[j][d] -= f.dp_dt[d] / mj;
-                  vdp -= b.vel[d] * f.dp_dt[d];
-                }
-                p.dthermal_dt[j] += (-f.dE_dt - vdp) / mj;
-                p.vsig_max[j] = std::max(p.vsig_max[j], f.vsig);
-              } else if (s.wake_factor > 0 && p.ti_end[j] > next_sync &&
-                         (f.vsig > s.wake_factor * p.vsig_max[j] ||
-                          p.time_bin[j] > a_bin + s.max_bin_delta)) {
-                p.wake_flag[j] = 1;  // numerics.md 5.5; cut short after the loop
-              }
-            });
-        return res;
+      [&](const MfmSide& a, auto&& f) {
+        for_each_listed_or_walk(gas.tree, wrap, lists, have_lists && a.rank == me, a.slot,
+                                p.pos.data(), a.pos, a.radius, f);
+      },
+      [&](const MfmSide& a, std::size_t j, bool j_active, const Vec3& dx, double r2,
+          FluxResult& res) {
+        const MfmSide b = side_of(p, j);  // gathered from the columns, no per-step table
+        const double r = std::sqrt(r2);
+        const PairFlux f =
+            pair_flux<D, Kernel, BuildSolver, BuildFaceLimiter>(a, b, dx, r, s.pair, local.pair);
+        ++res.pairs;
+        res.vsig = std::max(res.vsig, f.vsig);
+        if (f.failed) {
+          ++res.failed;
+          failures.push_back({a.id, p.id[j], a.pos, a.rho, a.P, b.rho, b.P});
+          return -1.0;  // no exchange, no wake-up test
+        }
+        const time::PairWeight w = time::pair_weight(a.sched, b.sched, now);
+        const double wt = w.weight2 * half_tick, wp = w.prepaid2 * half_tick;
+        Vec3 dp_j, pre_j;
+        for (int d = 0; d < 3; ++d) {
+          res.dp[d] += f.dp_dt[d] * wt;
+          res.dp_prepaid[d] += f.dp_dt[d] * wp;
+          res.dp_dt[d] += f.dp_dt[d];
+          dp_j[d] = -f.dp_dt[d] * wt;
+          pre_j[d] = -f.dp_dt[d] * wp;
+        }
+        res.dE += f.dE_dt * wt;
+        res.dE_prepaid += f.dE_dt * wp;
+        res.dE_dt += f.dE_dt;
+        // The partner (local here, whatever rank the query came from) gets the opposite,
+        // collected and applied once after the loop (order-independent; the dual-energy
+        // switch and the u floor then see the net exchange of the sync point).
+        Exchange& e = exchange[j];
+        for (int d = 0; d < 3; ++d) {
+          e.dp[d] += dp_j[d];
+          e.dp_prepaid[d] += pre_j[d];
+        }
+        e.dE -= f.dE_dt * wt;
+        e.dE_prepaid -= f.dE_dt * wp;
+        const double mj = p.mass[j];
+        if (j_active) {  // rates for the prediction are kept for active particles only
+          double vdp = 0;
+          for (int d = 0; d < 3; ++d) {
+            p.acc_hydro[j][d] -= f.dp_dt[d] / mj;
+            vdp -= b.vel[d] * f.dp_dt[d];
+          }
+          p.dthermal_dt[j] += (-f.dE_dt - vdp) / mj;
+          p.vsig_max[j] = std::max(p.vsig_max[j], f.vsig);
+        }
+        return f.vsig;
       },
       [&](std::size_t i, const FluxResult& r) {
         const double m = p.mass[i];
@@ -403,8 +385,7 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
         p.dthermal_dt[i] += (r.dE_dt - vdp) / m;
         p.vsig_max[i] = std::max(p.vsig_max[i], r.vsig);
         stats.pairs += r.pairs;
-      },
-      /*symmetric=*/true);
+      });
 
   std::vector<double> created(n_gas, 0.0);  // energy a safeguard added at each particle
   // Apply the net exchange of this sync point to every particle that took part. The prepaid
@@ -419,8 +400,7 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
     p.prepaid_thermal[k] += e.dE_prepaid / m;
   }
 
-  return_safeguard_energy(comm, extents, box, tree, !have_lists || comm.size() > 1, p, created,
-                          local);
+  return_safeguard_energy(comm, gas.extents, box, gas.tree, gas.built, p, created, local);
 
   // Every rank learns about failed pairs and stops with the same dump (numerics.md 4.9.5).
   const std::vector<FailedPair> all = comm.allgatherv(failures);

@@ -6,9 +6,10 @@
 #include <chrono>
 #include <cmath>
 
-#include "gadfly/core/error.hpp"
+#include "gadfly/base/error.hpp"
 #include "gadfly/hydro/mfm/gradient_matrix.hpp"
 #include "gadfly/hydro/mfm/mfm_config.hpp"
+#include "gadfly/hydro/eos.hpp"
 #include "gadfly/hydro/mfm/mfm_scheme.hpp"
 #include "gadfly/hydro/mfm/neighbour_lists.hpp"
 #include "gadfly/mpi/import_export.hpp"
@@ -83,9 +84,10 @@ struct LimiterResult {
 
 void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>& gas,
                      double gamma) {
+  const IdealGas eos{gamma};
   for (std::size_t i : gas) {
-    p.pressure[i] = (gamma - 1) * p.rho[i] * p.thermal_pred[i];
-    p.sound_speed[i] = std::sqrt(gamma * p.pressure[i] / p.rho[i]);
+    p.pressure[i] = eos.pressure_from_u(p.rho[i], p.thermal_pred[i]);
+    p.sound_speed[i] = eos.sound_speed(p.rho[i], p.pressure[i]);
   }
 }
 

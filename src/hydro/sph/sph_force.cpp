@@ -8,11 +8,11 @@
 #include <chrono>
 #include <cmath>
 
+#include "gadfly/hydro/eos.hpp"
+#include "gadfly/hydro/pair_loop.hpp"
 #include "gadfly/kernels/kernels.hpp"
-#include "gadfly/mpi/import_export.hpp"
 #include "gadfly/time/pair_schedule.hpp"
 #include "gadfly/time/timeline.hpp"
-#include "gadfly/tree/octree.hpp"
 
 namespace gadfly::hydro::sph {
 namespace {
@@ -132,74 +132,57 @@ struct ForceResult {
 
 template <int kSwitch, bool kConduction>
 ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
-                      const std::vector<std::size_t>& active, const SphSettings& s, IntTime now,
-                      IntTime next_sync, double tick) {
+                      const std::vector<std::size_t>& active, const SphSettings& s,
+                      const SyncPoint& sp) {
   ForceStats stats;
-  const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n_gas = p.n_gas();
-  tree::Octree<kDim> tree(p.pos.data(), n_gas, box);
-  tree.update_hmax(p.hsml.data());
-  std::vector<Vec3> gas_pos(p.pos.begin(), p.pos.begin() + n_gas);
-  const auto extents = mpi::DomainExtents::gather(comm, gas_pos, &p.hsml, box);
+  const GasTree gas = GasTree::make(comm, box, p);
   const auto t1 = std::chrono::steady_clock::now();
-  stats.tree_seconds = std::chrono::duration<double>(t1 - t0).count();
+  stats.tree_seconds = gas.seconds;
 
-  // Accumulators of the active particles start from zero; inactive ones keep their estimates.
+  // Accumulators of the active particles start from zero (prepaid_vel: the run, for every
+  // type, before any force); inactive ones keep their estimates.
   for (std::size_t i : active) {
     p.acc_hydro[i] = {0, 0, 0};
     p.dthermal_dt[i] = 0;
-    p.prepaid_vel[i] = {0, 0, 0};
     p.prepaid_thermal[i] = 0;
     p.vsig_max[i] = 2 * p.sound_speed[i];
   }
-  const double half_tick = 0.5 * tick;
+  const double half_tick = 0.5 * sp.tick;
   // Per-particle parts of the pair terms, once per evaluation instead of once per pair.
   std::vector<Side> sides(n_gas);
   for (std::size_t j = 0; j < n_gas; ++j) sides[j] = side_of(p, j, s.gamma);
-  mpi::import_export<Side, ForceResult>(
-      comm, extents, box, active, [&](std::size_t i) { return sides[i]; },
-      [&](const Side& a) {
-        ForceResult res;
-        const bool a_active = a.sched.end == now;
-        const int a_bin = time::bin_of_step(a.sched.end_new - now);  // its new step's bin
-        tree.for_each_symmetric(a.pos, a.radius, [&](std::size_t j, const Vec3& dx, double r2) {
-          if (p.id[j] == a.id || r2 == 0) return;
-          const bool j_active = p.ti_end[j] == now;
-          // Each pair once: an active pair by its lower ID, a mixed pair by the active side.
-          if (j_active && a_active && p.id[j] < a.id) return;
-          const Side& b = sides[j];
-          const double r = std::sqrt(r2);
-          const PairRates pr = pair_rates<kSwitch, kConduction>(a, b, dx, r, s);
-          const time::PairWeight w = time::pair_weight(a.sched, b.sched, now);
-          const double wt = w.weight2 * half_tick, wp = w.prepaid2 * half_tick;
-          const double mratio = a.mass / b.mass;
-          for (int d = 0; d < 3; ++d) {
-            res.dv[d] += pr.acc_i[d] * wt;
-            res.dv_prepaid[d] += pr.acc_i[d] * wp;
-            res.acc[d] += pr.acc_i[d];
-            p.vel[j][d] -= pr.acc_i[d] * mratio * wt;
-            p.prepaid_vel[j][d] -= pr.acc_i[d] * mratio * wp;
-          }
-          res.dA += pr.dA_i * wt;
-          res.dA_prepaid += pr.dA_i * wp;
-          res.dAdt += pr.dA_i;
-          res.vsig = std::max(res.vsig, pr.vsig);
-          ++res.pairs;
-          p.thermal[j] += pr.dA_j * wt;
-          p.prepaid_thermal[j] += pr.dA_j * wp;
-          if (j_active) {  // estimates for the prediction are kept for active particles only
-            for (int d = 0; d < 3; ++d) p.acc_hydro[j][d] -= pr.acc_i[d] * mratio;
-            p.dthermal_dt[j] += pr.dA_j;
-            p.vsig_max[j] = std::max(p.vsig_max[j], pr.vsig);
-          } else if (s.wake_factor > 0 && p.ti_end[j] > next_sync &&
-                     (pr.vsig > s.wake_factor * p.vsig_max[j] ||
-                      p.time_bin[j] > a_bin + s.max_bin_delta)) {
-            // Saitoh & Makino (2009) signal-speed criterion and SWIFT's bin rule (numerics.md
-            // 5.5): the partner's step is cut short after this loop (pair_schedule.hpp).
-            p.wake_flag[j] = 1;
-          }
-        });
-        return res;
+  for_each_active_pair<Side, ForceResult>(
+      comm, gas.extents, box, p, active, sp, s.wake, [&](std::size_t i) { return sides[i]; },
+      [&](const Side& a, auto&& f) { gas.tree.for_each_symmetric(a.pos, a.radius, f); },
+      [&](const Side& a, std::size_t j, bool j_active, const Vec3& dx, double r2,
+          ForceResult& res) {
+        const Side& b = sides[j];
+        const double r = std::sqrt(r2);
+        const PairRates pr = pair_rates<kSwitch, kConduction>(a, b, dx, r, s);
+        const time::PairWeight w = time::pair_weight(a.sched, b.sched, sp.now);
+        const double wt = w.weight2 * half_tick, wp = w.prepaid2 * half_tick;
+        const double mratio = a.mass / b.mass;
+        for (int d = 0; d < 3; ++d) {
+          res.dv[d] += pr.acc_i[d] * wt;
+          res.dv_prepaid[d] += pr.acc_i[d] * wp;
+          res.acc[d] += pr.acc_i[d];
+          p.vel[j][d] -= pr.acc_i[d] * mratio * wt;
+          p.prepaid_vel[j][d] -= pr.acc_i[d] * mratio * wp;
+        }
+        res.dA += pr.dA_i * wt;
+        res.dA_prepaid += pr.dA_i * wp;
+        res.dAdt += pr.dA_i;
+        res.vsig = std::max(res.vsig, pr.vsig);
+        ++res.pairs;
+        p.thermal[j] += pr.dA_j * wt;
+        p.prepaid_thermal[j] += pr.dA_j * wp;
+        if (j_active) {  // estimates for the prediction are kept for active particles only
+          for (int d = 0; d < 3; ++d) p.acc_hydro[j][d] -= pr.acc_i[d] * mratio;
+          p.dthermal_dt[j] += pr.dA_j;
+          p.vsig_max[j] = std::max(p.vsig_max[j], pr.vsig);
+        }
+        return pr.vsig;
       },
       [&](std::size_t i, const ForceResult& r) {
         for (int d = 0; d < 3; ++d) {
@@ -212,10 +195,8 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
         p.dthermal_dt[i] += r.dAdt;
         p.vsig_max[i] = std::max(p.vsig_max[i], r.vsig);
         stats.pairs += r.pairs;
-      },
-      /*symmetric=*/true);
-  stats.loop_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+      });
+  stats.loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   return stats;
 }
 
@@ -230,14 +211,15 @@ SphSettings read_sph_settings(const params::ParameterSet& p) {
   s.alpha_min = p.get_double("ViscosityAlphaMin");
   s.decay_length = p.get_double("ViscosityDecayLength");
   s.alpha_cond = p.get_double("ArtCondConstant");
-  s.wake_factor = p.get_double("WakeUpFactor");
-  s.max_bin_delta = static_cast<int>(p.get_int("TimeBinNeighbourMaxDelta"));
+  s.wake.wake_factor = p.get_double("WakeUpFactor");
+  s.wake.max_bin_delta = static_cast<int>(p.get_int("TimeBinNeighbourMaxDelta"));
   return s;
 }
 
 void init_entropy(particles::ParticleStore& p, const std::vector<std::size_t>& gas, double gamma) {
+  const IdealGas eos{gamma};
   for (std::size_t i : gas) {
-    p.thermal[i] = (gamma - 1) * p.u[i] / std::pow(p.rho[i], gamma - 1);
+    p.thermal[i] = eos.entropy_from_u(p.rho[i], p.u[i]);
     p.thermal_pred[i] = p.thermal[i];
   }
   update_pressure(p, gas, gamma);
@@ -245,9 +227,10 @@ void init_entropy(particles::ParticleStore& p, const std::vector<std::size_t>& g
 
 void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>& gas,
                      double gamma) {
+  const IdealGas eos{gamma};
   for (std::size_t i : gas) {
-    p.pressure[i] = p.thermal_pred[i] * std::pow(p.rho[i], gamma);
-    p.sound_speed[i] = std::sqrt(gamma * p.pressure[i] / p.rho[i]);
+    p.pressure[i] = eos.pressure_from_entropy(p.rho[i], p.thermal_pred[i]);
+    p.sound_speed[i] = eos.sound_speed(p.rho[i], p.pressure[i]);
     // Balsara (1995) switch with the regulariser 1e-4 c/H (numerics.md 3.2).
     const double div = std::fabs(p.div_v[i]);
     const Vec3& w = p.curl_v[i];
@@ -287,19 +270,18 @@ void update_viscosity_alpha(particles::ParticleStore& p, const std::vector<std::
 
 ForceStats compute_forces(const mpi::Communicator& comm, const Box& box,
                           particles::ParticleStore& p, const std::vector<std::size_t>& active,
-                          const SphSettings& s, IntTime now, IntTime next_sync,
-                          double tick_length) {
+                          const SphSettings& s, const SyncPoint& sp) {
   const bool cond = s.alpha_cond > 0;
   switch (s.viscosity_switch) {
     case 1:
-      return cond ? force_loop<1, true>(comm, box, p, active, s, now, next_sync, tick_length)
-                  : force_loop<1, false>(comm, box, p, active, s, now, next_sync, tick_length);
+      return cond ? force_loop<1, true>(comm, box, p, active, s, sp)
+                  : force_loop<1, false>(comm, box, p, active, s, sp);
     case 2:
-      return cond ? force_loop<2, true>(comm, box, p, active, s, now, next_sync, tick_length)
-                  : force_loop<2, false>(comm, box, p, active, s, now, next_sync, tick_length);
+      return cond ? force_loop<2, true>(comm, box, p, active, s, sp)
+                  : force_loop<2, false>(comm, box, p, active, s, sp);
     default:
-      return cond ? force_loop<0, true>(comm, box, p, active, s, now, next_sync, tick_length)
-                  : force_loop<0, false>(comm, box, p, active, s, now, next_sync, tick_length);
+      return cond ? force_loop<0, true>(comm, box, p, active, s, sp)
+                  : force_loop<0, false>(comm, box, p, active, s, sp);
   }
 }
 

@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "gadfly/core/types.hpp"
+#include "gadfly/base/types.hpp"
 
 namespace gadfly::hydro::mfm {
 

@@ -10,7 +10,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "gadfly/core/types.hpp"
+#include "gadfly/base/types.hpp"
 #include "gadfly/hydro/limiters/limiter_types.hpp"
 #include "gadfly/hydro/mfm/gradient_matrix.hpp"
 #include "gadfly/hydro/riemann/solver_chain.hpp"

@@ -16,10 +16,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "gadfly/core/box.hpp"
+#include "gadfly/base/box.hpp"
 #include "gadfly/hydro/limiters/limiter_types.hpp"
 #include "gadfly/hydro/mfm/mfm_pair.hpp"
 #include "gadfly/hydro/mfm/neighbour_lists.hpp"
+#include "gadfly/hydro/pair_loop.hpp"
 #include "gadfly/mpi/communicator.hpp"
 #include "gadfly/params/parameters.hpp"
 #include "gadfly/particles/particle_store.hpp"
@@ -30,8 +31,7 @@ namespace gadfly::hydro::mfm {
 struct MfmSettings {
   PairSettings pair;               ///< gamma, face limiter, entropic switch
   double dual_energy_eta = 1e-3;   ///< MfmDualEnergyEta (Bryan et al. 1995 eta_1)
-  double wake_factor = 4.1;        ///< WakeUpFactor (0: no wake-ups)
-  int max_bin_delta = 2;           ///< TimeBinNeighbourMaxDelta
+  WakeUpSettings wake;             ///< WakeUpFactor, TimeBinNeighbourMaxDelta
   bool neighbour_control = false;  ///< MfmNeighbourControl (numerics.md 2.3)
   // Stage-1 (GIZMO cell) limiter variant, numerics.md 4.6.1 (MfmSlopeLimiterTolerance): the
   // overshoot s, a factor on alpha_lim, and whether d_i = max(H_i, r_max) (else H_i).
@@ -82,9 +82,8 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
 /// A pair for which every Riemann fall-back fails stops the run with a dump of the pair.
 /// Uses `lists` where they are valid for now and active (else it walks the tree).
 MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
-                        const std::vector<std::size_t>& active, const MfmSettings& s, IntTime now,
-                        IntTime next_sync, double tick_length, MfmCounters& counters,
-                        const NeighbourLists& lists);
+                        const std::vector<std::size_t>& active, const MfmSettings& s,
+                        const SyncPoint& sp, MfmCounters& counters, const NeighbourLists& lists);
 
 /// Apply an exchange (dp, dE) to particle k of mass m with velocity v and internal energy u:
 /// v += dp / m and u += (dE - dKE) / m, dKE = (v + dv / 2) . dp the exact kinetic-energy

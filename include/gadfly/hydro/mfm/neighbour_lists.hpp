@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "gadfly/core/types.hpp"
+#include "gadfly/base/types.hpp"
 #include "gadfly/tree/geometry.hpp"
 #include "gadfly/tree/octree.hpp"
 

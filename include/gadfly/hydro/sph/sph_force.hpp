@@ -9,7 +9,8 @@
 #include <cstddef>
 #include <vector>
 
-#include "gadfly/core/box.hpp"
+#include "gadfly/base/box.hpp"
+#include "gadfly/hydro/pair_loop.hpp"
 #include "gadfly/mpi/communicator.hpp"
 #include "gadfly/params/parameters.hpp"
 #include "gadfly/particles/particle_store.hpp"
@@ -25,8 +26,7 @@ struct SphSettings {
   double alpha_min = 0.05;      ///< ViscosityAlphaMin (CD10)
   double decay_length = 0.05;   ///< ViscosityDecayLength (CD10)
   double alpha_cond = 0.25;     ///< ArtCondConstant (relative to the viscosity alpha)
-  double wake_factor = 4.1;     ///< WakeUpFactor (0: no wake-ups)
-  int max_bin_delta = 2;        ///< TimeBinNeighbourMaxDelta
+  WakeUpSettings wake;          ///< WakeUpFactor, TimeBinNeighbourMaxDelta
 };
 
 /// Read the SPH settings from the Hydro and Time sections of the parameters.
@@ -56,7 +56,6 @@ void update_viscosity_alpha(particles::ParticleStore& p, const std::vector<std::
 /// max_bin_delta bins above the active side's new bin) that end later than next_sync.
 ForceStats compute_forces(const mpi::Communicator& comm, const Box& box,
                           particles::ParticleStore& p, const std::vector<std::size_t>& active,
-                          const SphSettings& s, IntTime now, IntTime next_sync,
-                          double tick_length);
+                          const SphSettings& s, const SyncPoint& sp);
 
 }  // namespace gadfly::hydro::sph

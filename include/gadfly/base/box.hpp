@@ -3,7 +3,7 @@
 
 #include <array>
 
-#include "gadfly/core/types.hpp"
+#include "gadfly/base/types.hpp"
 
 namespace gadfly {
 

@@ -1,4 +1,4 @@
-#include "gadfly/core/config_info.hpp"
+#include "gadfly/base/config_info.hpp"
 
 #include "gadfly/build_config.hpp"
 

@@ -1,0 +1,101 @@
+/// @file mfm_hooks.hpp  The MFM scheme's hooks for the run (scheme_hooks.hpp): thermal
+/// variable u, the gradient loop after the density loop, the flux loop, and its safeguard
+/// counters (numerics.md 4).
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "gadfly/base/box.hpp"
+#include "gadfly/hydro/density.hpp"
+#include "gadfly/hydro/eos.hpp"
+#include "gadfly/hydro/mfm/mfm_scheme.hpp"
+#include "gadfly/hydro/mfm/neighbour_lists.hpp"
+#include "gadfly/hydro/pair_loop.hpp"
+#include "gadfly/hydro/scheme_hooks.hpp"
+#include "gadfly/mpi/communicator.hpp"
+#include "gadfly/params/parameters.hpp"
+#include "gadfly/particles/particle_store.hpp"
+
+namespace gadfly::hydro::mfm {
+
+/// The MFM scheme of scheme_hooks.hpp.
+class MfmScheme {
+ public:
+  static constexpr ThermalVariable kThermal = ThermalVariable::InternalEnergy;
+  static constexpr bool kMeshless = true;
+
+  /// Read the MFM settings and CourantFac.
+  explicit MfmScheme(const params::ParameterSet& p);
+  /// One line for the log: the Riemann solver and limiters of this build.
+  std::string description() const;
+  /// The ideal gas of GammaAdiabatic.
+  const IdealGas& eos() const { return eos_; }
+  /// WakeUpFactor and TimeBinNeighbourMaxDelta.
+  const WakeUpSettings& wake() const { return settings_.wake; }
+  /// MFM density rho_i = m_i omega_i; GIZMO's neighbour control if asked for.
+  void density_options(DensityOptions& opts) const {
+    opts.own_mass_density = true;
+    opts.mfm_neighbour_control = settings_.neighbour_control;
+  }
+  /// u is the thermal variable itself.
+  void init_gas(particles::ParticleStore& p, const std::vector<std::size_t>& gas) const {
+    for (std::size_t i : gas) p.thermal[i] = p.thermal_pred[i] = p.u[i];
+  }
+  /// Pressure and the gradient loop (which also records the flux loop's neighbour lists).
+  LoopTimes after_density(const mpi::Communicator& comm, const Box& box,
+                          particles::ParticleStore& p, const std::vector<std::size_t>& active,
+                          const SyncPoint& sp, bool first_call);
+  /// GIZMO CFL: dt = C dx / (v_sig / 2), dx = V^(1/D) (numerics.md 5.1).
+  CflStep cfl_step(const particles::ParticleStore& p, std::size_t i) const {
+    if (!(p.vsig_max[i] > 0)) return {};
+    const double dx = std::pow(p.mass[i] / p.rho[i], 1.0 / kDim);
+    return {courant_fac_ * dx / (0.5 * p.vsig_max[i]), "CFL (CourantFac dx / (v_sig / 2))"};
+  }
+  /// The flux loop (mfm_scheme.hpp); records the exchange's energy error.
+  LoopTimes compute_forces(const mpi::Communicator& comm, const Box& box,
+                           particles::ParticleStore& p, const std::vector<std::size_t>& active,
+                           const SyncPoint& sp);
+  /// MFM drifts the gas with its own predicted mid-interval velocity, v_sync + a (t_mid -
+  /// t_sync), not with the pair-prepaid velocity: a particle whose neighbours sit in other
+  /// bins has prepaid half-impulses over unequal intervals, which cancel in the sum of the
+  /// forces but not in the velocity, and drifting with it broke second order across bins
+  /// (sound-wave test; numerics.md 5.4 "the particle velocity used for drifting").
+  Vec3 drift_velocity(const particles::ParticleStore& p, std::size_t i, double dt) const {
+    Vec3 v;
+    for (int d = 0; d < 3; ++d) v[d] = p.vel_pred[i][d] + 0.5 * p.acc_hydro[i][d] * dt;
+    return v;
+  }
+  /// Synchronised u of a particle closing its step. MFM books the prepaid part as total
+  /// specific energy: u = e - e_prepaid - v_sync^2/2 with e = u_mid + v_mid^2/2, so the
+  /// synchronised state holds exactly what was paid (vel_pred is already synchronised).
+  void synchronise(particles::ParticleStore& p, std::size_t i) const {
+    double v2 = 0, w2 = 0;
+    for (int d = 0; d < 3; ++d) {
+      v2 += p.vel[i][d] * p.vel[i][d];
+      w2 += p.vel_pred[i][d] * p.vel_pred[i][d];
+    }
+    p.thermal_pred[i] = p.thermal[i] + 0.5 * v2 - p.prepaid_thermal[i] - 0.5 * w2;
+    p.u[i] = p.thermal_pred[i];
+  }
+  /// The safeguard counters of the step, if a serious one fired (never silent).
+  void report_step(long long step) { report(false, step); }
+  /// The run's totals.
+  void report_run() { report(true, 0); }
+
+ private:
+  void report(bool final_report, long long step);
+
+  MfmSettings settings_;
+  IdealGas eos_;
+  double courant_fac_;
+  MfmCounters counters_;                  ///< safeguards of the current step
+  MfmCounters totals_;                    ///< safeguards of the run
+  NeighbourLists lists_;                  ///< gradient loop -> flux loop, one sync point
+  double exchange_energy_error_ = 0;      ///< relative energy change of this exchange
+  double max_exchange_energy_error_ = 0;  ///< largest of the run
+};
+
+}  // namespace gadfly::hydro::mfm

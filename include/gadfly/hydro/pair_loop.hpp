@@ -1,0 +1,109 @@
+/// @file pair_loop.hpp  The interaction engine of the hydro pair loops: the gas tree and the
+/// ranks' extents, the local walk or list replay, import/export of queries, the rule that
+/// evaluates every pair with an active member exactly once, and the wake-up test of inactive
+/// partners (numerics.md 5.4-5.5). The SPH force loop and the MFM flux loop plug their pair
+/// physics into for_each_active_pair(); neither repeats this bookkeeping.
+///
+/// A pair (a, j), a the query (local or imported), j a local gas particle found by the walk,
+/// is evaluated here unless j is a itself, coincides with it, or both are active and j has
+/// the lower ID (then j's own query evaluates it). An inactive partner is flagged for a
+/// wake-up (its step is cut short after the loop) when the pair's signal speed exceeds
+/// WakeUpFactor times its own, or its bin is more than TimeBinNeighbourMaxDelta above the
+/// query's new bin (Saitoh & Makino 2009; SWIFT's bin rule), unless it already ends by the
+/// next sync point.
+#pragma once
+
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "gadfly/base/box.hpp"
+#include "gadfly/base/types.hpp"
+#include "gadfly/mpi/communicator.hpp"
+#include "gadfly/mpi/import_export.hpp"
+#include "gadfly/particles/particle_store.hpp"
+#include "gadfly/time/timeline.hpp"
+#include "gadfly/tree/octree.hpp"
+
+namespace gadfly::hydro {
+
+/// The sync point a pair loop runs at.
+struct SyncPoint {
+  IntTime now = 0;        ///< the current tick
+  IntTime next_sync = 0;  ///< the next sync point (a woken particle ends its step there)
+  double tick = 0;        ///< length of one tick
+};
+
+/// The time-step limiter's settings (WakeUpFactor, TimeBinNeighbourMaxDelta).
+struct WakeUpSettings {
+  double wake_factor = 4.1;  ///< 0: no wake-ups
+  int max_bin_delta = 2;
+};
+
+/// The local gas tree (with H) and every rank's gas extent, for one pair loop.
+struct GasTree {
+  tree::Octree<kDim> tree;
+  mpi::DomainExtents extents;
+  bool built = false;  ///< whether `tree` was built (a loop that replays lists may skip it)
+  double seconds = 0;  ///< wall time of the build and the extents (this rank)
+
+  /// Collective: gather the extents; build the tree over the local gas if with_tree.
+  static GasTree make(const mpi::Communicator& comm, const Box& box,
+                      const particles::ParticleStore& p, bool with_tree = true) {
+    const auto t0 = std::chrono::steady_clock::now();
+    GasTree g;
+    const std::size_t n_gas = p.n_gas();
+    if (with_tree) {
+      g.tree.build(p.pos.data(), n_gas, box);
+      g.tree.update_hmax(p.hsml.data());
+      g.built = true;
+    }
+    std::vector<Vec3> gas_pos(p.pos.begin(), p.pos.begin() + n_gas);
+    g.extents = mpi::DomainExtents::gather(comm, gas_pos, &p.hsml, box);
+    g.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return g;
+  }
+};
+
+/// Whether inactive partner j must wake up for a pair with signal speed vsig whose query
+/// starts a step in bin a_bin (see the file comment).
+inline bool needs_wake_up(const particles::ParticleStore& p, std::size_t j, double vsig, int a_bin,
+                          const SyncPoint& sp, const WakeUpSettings& s) {
+  return s.wake_factor > 0 && p.ti_end[j] > sp.next_sync &&
+         (vsig > s.wake_factor * p.vsig_max[j] || p.time_bin[j] > a_bin + s.max_bin_delta);
+}
+
+/// Run a symmetric pair loop over the active gas (collective; mpi::import_export's contract).
+///  - make(i) -> Query: pack target i; Query has .pos, .radius, .id and .sched (StepSchedule);
+///  - neighbours(query, f): call f(j, dx, r2) for the candidate partners (tree walk or list);
+///  - pair(query, j, j_active, dx, r2, result) -> double: evaluate and apply one pair; returns
+///    the pair's signal speed for the wake-up test, or a negative value to skip that test;
+///  - merge(i, result): fold a result into target i.
+template <class Query, class Result, class MakeQuery, class Neighbours, class Pair, class Merge>
+void for_each_active_pair(const mpi::Communicator& comm, const mpi::DomainExtents& extents,
+                          const Box& box, particles::ParticleStore& p,
+                          const std::vector<std::size_t>& active, const SyncPoint& sp,
+                          const WakeUpSettings& wake, MakeQuery make, Neighbours neighbours,
+                          Pair pair, Merge merge) {
+  mpi::import_export<Query, Result>(
+      comm, extents, box, active, make,
+      [&](const Query& a) {
+        Result res;
+        const bool a_active = a.sched.end == sp.now;
+        const int a_bin = time::bin_of_step(a.sched.end_new - sp.now);  // its new step's bin
+        neighbours(a, [&](std::size_t j, const Vec3& dx, double r2) {
+          if (p.id[j] == a.id || r2 == 0) return;
+          const bool j_active = p.ti_end[j] == sp.now;
+          // Each pair once: an active pair by its lower ID, a mixed pair by the active side.
+          if (j_active && a_active && p.id[j] < a.id) return;
+          const double vsig = pair(a, j, j_active, dx, r2, res);
+          if (!j_active && vsig >= 0 && needs_wake_up(p, j, vsig, a_bin, sp, wake))
+            p.wake_flag[j] = 1;  // the step is cut short after the loop (pair_schedule.hpp)
+        });
+        return res;
+      },
+      merge, /*symmetric=*/true);
+}
+
+}  // namespace gadfly::hydro
