@@ -87,16 +87,16 @@ class DomainExtents {
 /// Default buffer budget of one import_export call, bytes on each rank.
 inline constexpr std::size_t kDefaultImportExportBytes = std::size_t(256) << 20;
 
-/// Run a tree-walk loop over targets with export to, evaluation on, and results from the other
-/// ranks (collective; see the contract at the top of this file).
-template <class Query, class Result, class MakeQuery, class Evaluate, class Merge>
-void import_export(const Communicator& comm, const DomainExtents& extents, const Box& box,
-                   const std::vector<std::size_t>& targets, MakeQuery make, Evaluate eval,
-                   Merge merge, bool symmetric,
-                   std::size_t budget_bytes = kDefaultImportExportBytes) {
+/// The engine behind import_export() (below), with the ranks a query reaches given by the
+/// caller: route(query, ranks) fills ranks with the other ranks the query must visit, in increasing
+/// order, without this rank (the gravity walk routes by the top-level tree nodes a particle has to
+/// open).
+template <class Query, class Result, class MakeQuery, class Route, class Evaluate, class Merge>
+void import_export_routed(const Communicator& comm, const std::vector<std::size_t>& targets,
+                          MakeQuery make, Route route, Evaluate eval, Merge merge,
+                          std::size_t budget_bytes = kDefaultImportExportBytes) {
   static_assert(std::is_trivially_copyable_v<Query>, "Query must be trivially copyable");
   static_assert(std::is_trivially_copyable_v<Result>, "Result must be trivially copyable");
-  (void)box;  // the extents carry the same box; kept in the signature for the callers' clarity
   const int n_ranks = comm.size();
   // Bytes one exported query costs this rank: the query and result copies plus bookkeeping.
   constexpr std::size_t kExportBytes = sizeof(Query) + sizeof(Result) + 2 * sizeof(std::size_t);
@@ -117,7 +117,7 @@ void import_export(const Communicator& comm, const DomainExtents& extents, const
     std::size_t used = 0;
     while (next < targets.size() && (queries.empty() || used < export_budget)) {
       const Query q = make(targets[next]);
-      extents.ranks_reached(q.pos, q.radius, symmetric, reached);
+      route(q, reached);
       if (!queries.empty() && used + reached.size() * kExportBytes > export_budget) break;
       first_exp.push_back(exp_rank.size());
       exp_rank.insert(exp_rank.end(), reached.begin(), reached.end());
@@ -161,6 +161,22 @@ void import_export(const Communicator& comm, const DomainExtents& extents, const
       for (std::size_t e = first_exp[t]; e < first_exp[t + 1]; ++e) merge(i, returned[slot[e]]);
     }
   }
+}
+
+/// Run a tree-walk loop over targets with export to, evaluation on, and results from the other
+/// ranks (collective; see the contract at the top of this file).
+template <class Query, class Result, class MakeQuery, class Evaluate, class Merge>
+void import_export(const Communicator& comm, const DomainExtents& extents, const Box& box,
+                   const std::vector<std::size_t>& targets, MakeQuery make, Evaluate eval,
+                   Merge merge, bool symmetric,
+                   std::size_t budget_bytes = kDefaultImportExportBytes) {
+  (void)box;  // the extents carry the same box; kept in the signature for the callers' clarity
+  import_export_routed<Query, Result>(
+      comm, targets, make,
+      [&](const Query& q, std::vector<int>& ranks) {
+        extents.ranks_reached(q.pos, q.radius, symmetric, ranks);
+      },
+      eval, merge, budget_bytes);
 }
 
 }  // namespace gadfly::mpi

@@ -1,0 +1,70 @@
+/// @file gravity_tree.hpp  Tree gravity (numerics.md 6.1-6.2): a Barnes & Hut (1986) oct-tree
+/// with monopole and quadrupole moments and the largest softening of every node, GADGET's
+/// relative opening criterion (with the 0.6 l rule) or the geometric one, and the spline
+/// softening of softening.hpp, for particles of every type on any number of ranks.
+///
+/// Rank independence. The tree is the one a single rank would build over all particles: its
+/// cells are those of one cube (the global bounding cube), a cell with more than leaf_size
+/// particles is split, and a node is the smallest cell that holds its particles. Cells whose
+/// particles live on several ranks form the top of the tree, which every rank holds: it is
+/// refined collectively (allreduced child counts), down to cells owned by one rank ("local
+/// roots", whose subtrees their owner builds) or to leaves shared by several ranks (whose few
+/// particles every rank gathers). Moments are combined child by child in Morton order, so every
+/// node's moments, and hence every opening decision, are bitwise the same whatever the number
+/// of ranks; forces differ only by the order of the final sums (home rank first, then the
+/// other ranks in order).
+///
+/// A particle walks the top nodes on its own rank and is exported (mpi::import_export_routed)
+/// to every rank that owns a local root it has to open; that rank walks those subtrees only.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "gadfly/base/types.hpp"
+#include "gadfly/mpi/communicator.hpp"
+#include "gadfly/particles/particle_store.hpp"
+
+namespace gadfly::gravity {
+
+/// How a node is accepted (TypeOfOpeningCriterion).
+enum class Opening { Geometric = 0, Relative = 1 };
+
+/// Settings of the tree walk.
+struct TreeSettings {
+  double G = 1;                         ///< gravitational constant in internal units
+  Opening opening = Opening::Relative;  ///< TypeOfOpeningCriterion
+  double theta = 0.7;                   ///< ErrTolTheta (geometric criterion)
+  double alpha = 0.0025;                ///< ErrTolForceAcc (relative criterion)
+  bool quadrupole = true;               ///< quadrupole moments in accepted nodes
+  int leaf_size = 8;                    ///< particles above which a cell is split
+};
+
+/// Statistics of one force computation (global over ranks).
+struct GravityStats {
+  long long targets = 0;         ///< particles whose force was computed
+  long long node_terms = 0;      ///< accepted nodes (multipole interactions)
+  long long particle_terms = 0;  ///< particle-particle interactions
+  long long exported = 0;        ///< queries sent to other ranks
+  double build_seconds = 0;      ///< tree build (this rank)
+  double walk_seconds = 0;       ///< walks and exchanges (this rank)
+};
+
+/// Gravitational acceleration and potential of the listed local particles from all particles
+/// on all ranks (collective): fills p.acc_grav and p.potential of the targets.
+///  - h_soft[i]: spline support 2.8 eps of local particle i (pair softening: the larger one);
+///  - a_old[i]: |a| of the particle's last step, for the relative criterion (0: geometric
+///    for that particle, as GADGET's first force computation).
+/// Open boundaries: no periodic images.
+GravityStats compute_tree_gravity(const mpi::Communicator& comm, particles::ParticleStore& p,
+                                  const std::vector<double>& h_soft,
+                                  const std::vector<double>& a_old,
+                                  const std::vector<std::size_t>& targets, const TreeSettings& s);
+
+/// Direct summation with the same softening, for tests: acceleration and potential at local
+/// particle targets from all particles on all ranks (collective; O(N^2), allgathers all).
+void direct_gravity(const mpi::Communicator& comm, const particles::ParticleStore& p,
+                    const std::vector<double>& h_soft, const std::vector<std::size_t>& targets,
+                    double G, std::vector<Vec3>& acc, std::vector<double>& pot);
+
+}  // namespace gadfly::gravity

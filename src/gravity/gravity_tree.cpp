@@ -1,0 +1,615 @@
+// Tree gravity: the rank-independent tree (collective top, local subtrees, shared leaves), its
+// moments, and the walk with import/export (see gravity_tree.hpp; numerics.md 6.1-6.2).
+#include "gadfly/gravity/gravity_tree.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+
+#include "gadfly/gravity/softening.hpp"
+#include "gadfly/mpi/import_export.hpp"
+
+namespace gadfly::gravity {
+namespace {
+
+constexpr int kBits = 21;  // Morton key bits per axis (63-bit keys)
+
+std::uint64_t spread3(std::uint64_t x) {
+  x &= 0x1fffffULL;
+  x = (x | x << 32) & 0x1f00000000ffffULL;
+  x = (x | x << 16) & 0x1f0000ff0000ffULL;
+  x = (x | x << 8) & 0x100f00f00f00f00fULL;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
+}
+std::uint64_t compact3(std::uint64_t x) {
+  x &= 0x1249249249249249ULL;
+  x = (x | x >> 2) & 0x10c30c30c30c30c3ULL;
+  x = (x | x >> 4) & 0x100f00f00f00f00fULL;
+  x = (x | x >> 8) & 0x1f0000ff0000ffULL;
+  x = (x | x >> 16) & 0x1f00000000ffffULL;
+  x = (x | x >> 32) & 0x1fffffULL;
+  return x;
+}
+
+/// Mass moments of a node: mass, centre of mass, traceless quadrupole about it
+/// (Q_ab = sum m (3 y_a y_b - y^2 delta_ab), y = x - com; xx, yy, zz, xy, xz, yz), largest h.
+struct Moments {
+  double mass = 0;
+  Vec3 com{0, 0, 0};
+  Sym3 quad{0, 0, 0, 0, 0, 0};
+  double hmax = 0;
+};
+
+/// Combine the moments of parts (children in Morton order, or particles with zero
+/// quadrupole): the parallel-axis theorem for the quadrupole.
+Moments combine(const std::vector<Moments>& parts, const Vec3& fallback_com) {
+  Moments out;
+  Vec3 mx{0, 0, 0};
+  for (const Moments& c : parts) {
+    out.mass += c.mass;
+    for (int a = 0; a < 3; ++a) mx[a] += c.mass * c.com[a];
+    out.hmax = std::max(out.hmax, c.hmax);
+  }
+  for (int a = 0; a < 3; ++a) out.com[a] = out.mass > 0 ? mx[a] / out.mass : fallback_com[a];
+  for (const Moments& c : parts) {
+    const Vec3 d{c.com[0] - out.com[0], c.com[1] - out.com[1], c.com[2] - out.com[2]};
+    const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    out.quad[0] += c.quad[0] + c.mass * (3 * d[0] * d[0] - d2);
+    out.quad[1] += c.quad[1] + c.mass * (3 * d[1] * d[1] - d2);
+    out.quad[2] += c.quad[2] + c.mass * (3 * d[2] * d[2] - d2);
+    out.quad[3] += c.quad[3] + c.mass * 3 * d[0] * d[1];
+    out.quad[4] += c.quad[4] + c.mass * 3 * d[0] * d[2];
+    out.quad[5] += c.quad[5] + c.mass * 3 * d[1] * d[2];
+  }
+  return out;
+}
+
+/// Geometry of a node: the smallest cell holding its particles.
+struct Cell {
+  Vec3 center{0, 0, 0};
+  double side = 0;
+};
+
+/// The global bounding cube and the cell of a key range.
+struct Cube {
+  Vec3 lo{0, 0, 0};
+  double side = 1;
+  std::uint64_t key_of(const Vec3& x) const {
+    const double scale = std::ldexp(1.0, kBits) / side;
+    const std::uint64_t max_coord = (std::uint64_t(1) << kBits) - 1;
+    std::uint64_t u[3];
+    for (int a = 0; a < 3; ++a) {
+      const double c = (x[a] - lo[a]) * scale;
+      u[a] = c <= 0.0 ? 0 : std::min(max_coord, std::uint64_t(c));
+    }
+    return spread3(u[0]) | spread3(u[1]) << 1 | spread3(u[2]) << 2;
+  }
+  /// Level of the smallest cell holding keys first..last (sorted), and that cell.
+  Cell cell_of(std::uint64_t first, std::uint64_t last, int* level_out = nullptr) const {
+    const std::uint64_t diff = first ^ last;
+    const int level = diff ? kBits - 1 - (63 - __builtin_clzll(diff)) / 3 : kBits;
+    Cell c;
+    c.side = side / std::ldexp(1.0, level);
+    for (int a = 0; a < 3; ++a) {
+      const std::uint64_t ix = level == 0 ? 0 : compact3(first >> a) >> (kBits - level);
+      c.center[a] = lo[a] + (double(ix) + 0.5) * c.side;
+    }
+    if (level_out) *level_out = level;
+    return c;
+  }
+};
+
+enum class TopKind : int { Internal, SharedLeaf, LocalRoot };
+
+struct TopNode {
+  int level = 0;
+  std::uint64_t prefix = 0;  // key >> 3 (kBits - level)
+  long long count = 0;
+  TopKind kind = TopKind::Internal;
+  int owner = -1;        // LocalRoot: the rank holding its particles
+  int first_child = -1;  // Internal: children are first_child .. first_child + n - 1
+  int num_children = 0;
+  std::uint32_t shared_begin = 0, shared_end = 0;  // SharedLeaf: range in shared particles
+  std::int32_t local = -1;  // LocalRoot owned here: its node in the local subtree arrays
+  Moments m;
+  Cell cell;
+};
+
+struct LocalNode {
+  Moments m;
+  Cell cell;
+  std::uint32_t begin = 0, end = 0;  // particles in tree order
+  std::int32_t next = 0;             // pre-order skip pointer
+  bool leaf = true;
+};
+
+/// A particle as the walk reads it.
+struct Source {
+  Vec3 pos;
+  double mass, h;
+  ParticleId id;
+  std::uint64_t key;
+};
+
+/// Record of a local root, sent by its owner to all ranks.
+struct RootRecord {
+  int top;
+  Moments m;
+  Cell cell;
+};
+
+struct Query {
+  Vec3 pos;
+  double h;      // spline support of the target
+  double a_old;  // |a| of the last step (relative criterion; 0: geometric)
+  ParticleId id;
+  int home;
+};
+struct Result {
+  Vec3 acc{0, 0, 0};
+  double pot = 0;
+  long long nodes = 0, particles = 0;
+};
+
+/// The whole tree as one rank holds it.
+class Tree {
+ public:
+  Tree(const mpi::Communicator& comm, const particles::ParticleStore& p,
+       const std::vector<double>& h_soft, const TreeSettings& s)
+      : comm_(comm), s_(s) {
+    build_cube(p);
+    sort_local(p, h_soft);
+    refine_top();
+    build_local_roots();
+    share_leaves_and_roots();
+  }
+
+  /// Walk for query q: home (the query's own rank) or remote; route: only collect the ranks
+  /// of local roots to open (into ranks).
+  void walk(const Query& q, Result& res, std::vector<int>* ranks) const;
+
+ private:
+  void build_cube(const particles::ParticleStore& p);
+  void sort_local(const particles::ParticleStore& p, const std::vector<double>& h_soft);
+  std::pair<std::uint32_t, std::uint32_t> local_range(int level, std::uint64_t prefix) const;
+  void refine_top();
+  void build_local_roots();
+  void share_leaves_and_roots();
+  std::int32_t build_subtree(std::uint32_t begin, std::uint32_t end);
+
+  bool must_open(const Query& q, const Moments& m, const Cell& c) const {
+    const Vec3 dx{q.pos[0] - m.com[0], q.pos[1] - m.com[1], q.pos[2] - m.com[2]};
+    const double r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+    // Inside the node's cube enlarged by 10 % per side (GADGET's 0.6 l rule, numerics.md 6.2).
+    const double reach = 0.6 * c.side;
+    if (std::fabs(q.pos[0] - c.center[0]) < reach && std::fabs(q.pos[1] - c.center[1]) < reach &&
+        std::fabs(q.pos[2] - c.center[2]) < reach)
+      return true;
+    // A node within the softening of the target or of its own particles is opened.
+    const double hs = std::max(q.h, m.hmax);
+    if (r2 < hs * hs) return true;
+    const double l2 = c.side * c.side;
+    if (s_.opening == Opening::Relative && q.a_old > 0)
+      return s_.G * m.mass * l2 > s_.alpha * q.a_old * r2 * r2;  // G M l^2 / r^4 > alpha |a|
+    return l2 > s_.theta * s_.theta * r2;                        // l / r > theta
+  }
+
+  void add_node(const Query& q, const Moments& m, Result& res) const {
+    const Vec3 x{q.pos[0] - m.com[0], q.pos[1] - m.com[1], q.pos[2] - m.com[2]};
+    const double r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+    const double rinv = 1.0 / std::sqrt(r2);
+    const double rinv2 = rinv * rinv;
+    const double rinv3 = rinv * rinv2;
+    double f = m.mass * rinv3;  // monopole: a = -G M x / r^3, phi = -G M / r
+    double pot = -m.mass * rinv;
+    Vec3 qx{0, 0, 0};
+    if (s_.quadrupole) {
+      // phi_Q = -G/2 x.Q.x / r^5; a_Q = G [Q x / r^5 - 5/2 (x.Q.x) x / r^7].
+      const Sym3& Q = m.quad;
+      qx = {Q[0] * x[0] + Q[3] * x[1] + Q[4] * x[2], Q[3] * x[0] + Q[1] * x[1] + Q[5] * x[2],
+            Q[4] * x[0] + Q[5] * x[1] + Q[2] * x[2]};
+      const double xqx = x[0] * qx[0] + x[1] * qx[1] + x[2] * qx[2];
+      const double rinv5 = rinv3 * rinv2;
+      pot -= 0.5 * xqx * rinv5;
+      f += 2.5 * xqx * rinv5 * rinv2;
+      for (int a = 0; a < 3; ++a) qx[a] *= rinv5;
+    }
+    for (int a = 0; a < 3; ++a) res.acc[a] += s_.G * (qx[a] - f * x[a]);
+    res.pot += s_.G * pot;
+    ++res.nodes;
+  }
+
+  void add_particle(const Query& q, const Source& src, Result& res) const {
+    if (src.id == q.id) return;
+    const Vec3 x{q.pos[0] - src.pos[0], q.pos[1] - src.pos[1], q.pos[2] - src.pos[2]};
+    const double r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+    const double h = std::max(q.h, src.h);
+    double f, pot;
+    if (r2 > 0) {
+      softened_pair(r2, h, f, pot);
+    } else {
+      f = 0;
+      pot = softened_potential_at_zero(h);
+    }
+    for (int a = 0; a < 3; ++a) res.acc[a] -= s_.G * src.mass * f * x[a];
+    res.pot += s_.G * src.mass * pot;
+    ++res.particles;
+  }
+
+  void walk_local(const Query& q, std::int32_t root, Result& res) const;
+
+  const mpi::Communicator& comm_;
+  TreeSettings s_;
+  Cube cube_;
+  std::vector<Source> local_;   // local particles in key order
+  std::vector<Source> shared_;  // particles of shared leaves, all ranks, in key order per leaf
+  std::vector<TopNode> top_;
+  std::vector<LocalNode> nodes_;
+  mutable std::vector<int> stack_;  // the top walk's stack, reused by every query
+};
+
+void Tree::build_cube(const particles::ParticleStore& p) {
+  double ext[6] = {HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL};  // -hi, lo
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int a = 0; a < 3; ++a) {
+      ext[a] = std::min(ext[a], p.pos[i][a]);
+      ext[3 + a] = std::min(ext[3 + a], -p.pos[i][a]);
+    }
+  comm_.allreduce(ext, 6, mpi::Op::Min);
+  double extent = 0;
+  for (int a = 0; a < 3; ++a) extent = std::max(extent, -ext[3 + a] - ext[a]);
+  cube_.side = extent > 0 ? extent * (1.0 + 1e-9) : 1.0;
+  for (int a = 0; a < 3; ++a) cube_.lo[a] = ext[a] == HUGE_VAL ? 0.0 : ext[a];
+}
+
+void Tree::sort_local(const particles::ParticleStore& p, const std::vector<double>& h_soft) {
+  local_.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i)
+    local_[i] = {p.pos[i], p.mass[i], h_soft[i], p.id[i], cube_.key_of(p.pos[i])};
+  // (key, ID): the same order on any number of ranks.
+  std::sort(local_.begin(), local_.end(), [](const Source& a, const Source& b) {
+    return a.key < b.key || (a.key == b.key && a.id < b.id);
+  });
+}
+
+std::pair<std::uint32_t, std::uint32_t> Tree::local_range(int level, std::uint64_t prefix) const {
+  if (level == 0) return {0, std::uint32_t(local_.size())};
+  const int shift = 3 * (kBits - level);
+  const std::uint64_t lo = prefix << shift, hi = (prefix + 1) << shift;
+  auto key_less = [](const Source& s, std::uint64_t k) { return s.key < k; };
+  const auto b = std::lower_bound(local_.begin(), local_.end(), lo, key_less) - local_.begin();
+  const auto e = std::lower_bound(local_.begin(), local_.end(), hi, key_less) - local_.begin();
+  return {std::uint32_t(b), std::uint32_t(e)};
+}
+
+void Tree::refine_top() {
+  // Root: its global count and on how many ranks it has particles.
+  long long root[2] = {static_cast<long long>(local_.size()), local_.empty() ? 0 : 1};
+  comm_.allreduce(root, 2, mpi::Op::Sum);
+  if (root[0] == 0) return;
+  const int me = comm_.rank();
+  // Classify a cell by its global count and number of ranks; returns true if it needs refining.
+  auto classify = [&](TopNode& nd, long long ranks, bool mine) {
+    if (ranks == 1) {
+      nd.kind = TopKind::LocalRoot;
+      nd.owner = mine ? me : -1;  // the others learn the owner with its moments
+      return false;
+    }
+    if (nd.count <= s_.leaf_size || nd.level == kBits) {
+      nd.kind = TopKind::SharedLeaf;
+      return false;
+    }
+    nd.kind = TopKind::Internal;
+    return true;
+  };
+  top_.push_back({});
+  top_[0].count = root[0];
+  std::vector<int> pending;
+  if (classify(top_[0], root[1], !local_.empty())) pending.push_back(0);
+  while (!pending.empty()) {
+    // Children counts of every pending cell (8 each) and how many ranks hold each child.
+    std::vector<long long> stats(16 * pending.size(), 0);
+    for (std::size_t k = 0; k < pending.size(); ++k) {
+      const TopNode& nd = top_[pending[k]];
+      for (int c = 0; c < 8; ++c) {
+        const auto r = local_range(nd.level + 1, nd.prefix * 8 + c);
+        stats[16 * k + c] = r.second - r.first;
+        stats[16 * k + 8 + c] = r.second > r.first ? 1 : 0;
+      }
+    }
+    std::vector<long long> local_stats = stats;
+    comm_.allreduce(stats.data(), int(stats.size()), mpi::Op::Sum);
+    std::vector<int> next;
+    for (std::size_t k = 0; k < pending.size(); ++k) {
+      const int idx = pending[k];
+      int nonempty = 0, only = -1;
+      for (int c = 0; c < 8; ++c)
+        if (stats[16 * k + c] > 0) ++nonempty, only = c;
+      if (nonempty == 1) {  // no single-child chains: the cell shrinks to its child
+        TopNode& nd = top_[idx];
+        nd.level += 1;
+        nd.prefix = nd.prefix * 8 + only;
+        if (classify(nd, stats[16 * k + 8 + only], local_stats[16 * k + only] > 0))
+          next.push_back(idx);
+        continue;
+      }
+      top_[idx].first_child = int(top_.size());
+      top_[idx].num_children = nonempty;
+      for (int c = 0; c < 8; ++c) {
+        if (stats[16 * k + c] == 0) continue;
+        TopNode child;
+        child.level = top_[idx].level + 1;
+        child.prefix = top_[idx].prefix * 8 + c;
+        child.count = stats[16 * k + c];
+        const bool refine = classify(child, stats[16 * k + 8 + c], local_stats[16 * k + c] > 0);
+        top_.push_back(child);
+        if (refine) next.push_back(int(top_.size()) - 1);
+      }
+    }
+    pending.swap(next);
+  }
+}
+
+std::int32_t Tree::build_subtree(std::uint32_t begin, std::uint32_t end) {
+  // Pre-order splitting of the key range [begin, end) as a single rank would (no chains).
+  const std::int32_t root = std::int32_t(nodes_.size());
+  struct Pending {
+    std::uint32_t begin, end;
+  };
+  std::vector<Pending> stack{{begin, end}};
+  std::vector<std::int32_t> built;
+  while (!stack.empty()) {
+    const Pending pd = stack.back();
+    stack.pop_back();
+    LocalNode nd;
+    nd.begin = pd.begin;
+    nd.end = pd.end;
+    int level = 0;
+    nd.cell = cube_.cell_of(local_[pd.begin].key, local_[pd.end - 1].key, &level);
+    nd.leaf = level == kBits || pd.end - pd.begin <= std::uint32_t(s_.leaf_size);
+    built.push_back(std::int32_t(nodes_.size()));
+    nodes_.push_back(nd);
+    if (nd.leaf) continue;
+    const int shift = 3 * (kBits - 1 - level);
+    std::array<std::uint32_t, 9> bound;
+    bound[0] = pd.begin;
+    bound[8] = pd.end;
+    for (int c = 1; c < 8; ++c)
+      bound[c] = std::uint32_t(
+          std::partition_point(local_.begin() + bound[c - 1], local_.begin() + pd.end,
+                               [&](const Source& s) { return int(s.key >> shift & 7) < c; }) -
+          local_.begin());
+    for (int c = 7; c >= 0; --c)
+      if (bound[c + 1] > bound[c]) stack.push_back({bound[c], bound[c + 1]});
+  }
+  // Skip pointers and moments, children before parents (reverse pre-order).
+  const std::int32_t n_end = std::int32_t(nodes_.size());
+  std::vector<Moments> parts;
+  for (std::int32_t i = n_end - 1; i >= root; --i) {
+    LocalNode& nd = nodes_[i];
+    parts.clear();
+    if (nd.leaf) {
+      nd.next = i + 1;
+      for (std::uint32_t k = nd.begin; k < nd.end; ++k) {
+        Moments pm;
+        pm.mass = local_[k].mass;
+        pm.com = local_[k].pos;
+        pm.hmax = local_[k].h;
+        parts.push_back(pm);
+      }
+    } else {
+      // The subtree ends where the range of the last particle's leaf ends: the first node after
+      // i whose range starts at nd.end (or the end of this build).
+      std::int32_t c = i + 1;
+      while (c < n_end && nodes_[c].begin < nd.end) {
+        parts.push_back(nodes_[c].m);
+        c = nodes_[c].next;
+      }
+      nd.next = c;
+    }
+    nd.m = combine(parts, nd.cell.center);
+  }
+  return root;
+}
+
+void Tree::build_local_roots() {
+  const int me = comm_.rank();
+  for (TopNode& nd : top_) {
+    if (nd.kind != TopKind::LocalRoot || nd.owner != me) continue;
+    const auto r = local_range(nd.level, nd.prefix);
+    nd.local = build_subtree(r.first, r.second);
+    nd.m = nodes_[nd.local].m;
+    nd.cell = nodes_[nd.local].cell;
+  }
+}
+
+void Tree::share_leaves_and_roots() {
+  const int me = comm_.rank();
+  // Particles of shared leaves: every rank gathers them, then sorts each leaf by (key, ID).
+  std::vector<Source> mine;
+  std::vector<RootRecord> roots;
+  for (std::size_t t = 0; t < top_.size(); ++t) {
+    const TopNode& nd = top_[t];
+    if (nd.kind == TopKind::SharedLeaf) {
+      const auto r = local_range(nd.level, nd.prefix);
+      mine.insert(mine.end(), local_.begin() + r.first, local_.begin() + r.second);
+    } else if (nd.kind == TopKind::LocalRoot && nd.owner == me) {
+      roots.push_back({int(t), nd.m, nd.cell});
+    }
+  }
+  shared_ = comm_.allgatherv(mine);
+  std::sort(shared_.begin(), shared_.end(), [](const Source& a, const Source& b) {
+    return a.key < b.key || (a.key == b.key && a.id < b.id);
+  });
+  const std::vector<int> owners = comm_.allgatherv(std::vector<int>(roots.size(), me));
+  const std::vector<RootRecord> all = comm_.allgatherv(roots);
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    TopNode& nd = top_[all[k].top];
+    nd.owner = owners[k];
+    nd.m = all[k].m;
+    nd.cell = all[k].cell;
+  }
+  // Shared leaves: their particle ranges and moments; internal nodes from their children,
+  // children before parents (they are appended after their parent).
+  auto key_less = [](const Source& s, std::uint64_t k) { return s.key < k; };
+  std::vector<Moments> parts;
+  for (std::size_t t = top_.size(); t-- > 0;) {
+    TopNode& nd = top_[t];
+    parts.clear();
+    if (nd.kind == TopKind::SharedLeaf) {
+      const int shift = 3 * (kBits - nd.level);
+      const std::uint64_t lo = nd.level == 0 ? 0 : nd.prefix << shift;
+      const std::uint64_t hi = nd.level == 0 ? ~0ULL : (nd.prefix + 1) << shift;
+      nd.shared_begin = std::uint32_t(
+          std::lower_bound(shared_.begin(), shared_.end(), lo, key_less) - shared_.begin());
+      nd.shared_end = std::uint32_t(std::lower_bound(shared_.begin(), shared_.end(), hi, key_less) -
+                                    shared_.begin());
+      nd.cell = cube_.cell_of(shared_[nd.shared_begin].key, shared_[nd.shared_end - 1].key);
+      for (std::uint32_t k = nd.shared_begin; k < nd.shared_end; ++k) {
+        Moments pm;
+        pm.mass = shared_[k].mass;
+        pm.com = shared_[k].pos;
+        pm.hmax = shared_[k].h;
+        parts.push_back(pm);
+      }
+      nd.m = combine(parts, nd.cell.center);
+    } else if (nd.kind == TopKind::Internal) {
+      nd.cell = cube_.cell_of(nd.prefix << 3 * (kBits - nd.level),
+                              ((nd.prefix + 1) << 3 * (kBits - nd.level)) - 1);
+      for (int c = 0; c < nd.num_children; ++c) parts.push_back(top_[nd.first_child + c].m);
+      nd.m = combine(parts, nd.cell.center);
+    }
+  }
+}
+
+void Tree::walk_local(const Query& q, std::int32_t root, Result& res) const {
+  const std::int32_t end = nodes_[root].next;
+  for (std::int32_t i = root; i < end;) {
+    const LocalNode& nd = nodes_[i];
+    if (!must_open(q, nd.m, nd.cell)) {
+      add_node(q, nd.m, res);
+      i = nd.next;
+    } else if (nd.leaf) {
+      for (std::uint32_t k = nd.begin; k < nd.end; ++k) add_particle(q, local_[k], res);
+      i = nd.next;
+    } else {
+      ++i;
+    }
+  }
+}
+
+void Tree::walk(const Query& q, Result& res, std::vector<int>* ranks) const {
+  if (top_.empty()) return;
+  const int me = comm_.rank();
+  const bool home = q.home == me;
+  std::vector<int>& stack = stack_;
+  stack.assign(1, 0);
+  while (!stack.empty()) {
+    const TopNode& nd = top_[stack.back()];
+    stack.pop_back();
+    if (!must_open(q, nd.m, nd.cell)) {
+      if (home && !ranks) add_node(q, nd.m, res);
+      continue;
+    }
+    switch (nd.kind) {
+      case TopKind::Internal:
+        for (int c = nd.num_children - 1; c >= 0; --c) stack.push_back(nd.first_child + c);
+        break;
+      case TopKind::SharedLeaf:
+        if (home && !ranks)
+          for (std::uint32_t k = nd.shared_begin; k < nd.shared_end; ++k)
+            add_particle(q, shared_[k], res);
+        break;
+      case TopKind::LocalRoot:
+        if (ranks) {
+          if (nd.owner != me) ranks->push_back(nd.owner);
+        } else if (nd.owner == me) {
+          walk_local(q, nd.local, res);
+        }
+        break;
+    }
+  }
+  if (ranks) {
+    std::sort(ranks->begin(), ranks->end());
+    ranks->erase(std::unique(ranks->begin(), ranks->end()), ranks->end());
+  }
+}
+
+}  // namespace
+
+GravityStats compute_tree_gravity(const mpi::Communicator& comm, particles::ParticleStore& p,
+                                  const std::vector<double>& h_soft,
+                                  const std::vector<double>& a_old,
+                                  const std::vector<std::size_t>& targets, const TreeSettings& s) {
+  GravityStats st;
+  const auto t0 = std::chrono::steady_clock::now();
+  const Tree tree(comm, p, h_soft, s);
+  const auto t1 = std::chrono::steady_clock::now();
+  st.build_seconds = std::chrono::duration<double>(t1 - t0).count();
+  const int me = comm.rank();
+  for (std::size_t i : targets) {
+    p.acc_grav[i] = {0, 0, 0};
+    p.potential[i] = 0;
+  }
+  long long counts[4] = {static_cast<long long>(targets.size()), 0, 0, 0};
+  mpi::import_export_routed<Query, Result>(
+      comm, targets,
+      [&](std::size_t i) {
+        return Query{p.pos[i], h_soft[i], a_old[i], p.id[i], me};
+      },
+      [&](const Query& q, std::vector<int>& ranks) {
+        ranks.clear();
+        Result unused;
+        tree.walk(q, unused, &ranks);
+        counts[3] += static_cast<long long>(ranks.size());
+      },
+      [&](const Query& q) {
+        Result r;
+        tree.walk(q, r, nullptr);
+        return r;
+      },
+      [&](std::size_t i, const Result& r) {
+        for (int a = 0; a < 3; ++a) p.acc_grav[i][a] += r.acc[a];
+        p.potential[i] += r.pot;
+        counts[1] += r.nodes;
+        counts[2] += r.particles;
+      });
+  comm.allreduce(counts, 4, mpi::Op::Sum);
+  st.targets = counts[0];
+  st.node_terms = counts[1];
+  st.particle_terms = counts[2];
+  st.exported = counts[3];
+  st.walk_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  return st;
+}
+
+void direct_gravity(const mpi::Communicator& comm, const particles::ParticleStore& p,
+                    const std::vector<double>& h_soft, const std::vector<std::size_t>& targets,
+                    double G, std::vector<Vec3>& acc, std::vector<double>& pot) {
+  std::vector<Source> mine(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) mine[i] = {p.pos[i], p.mass[i], h_soft[i], p.id[i], 0};
+  const std::vector<Source> all = comm.allgatherv(mine);
+  acc.assign(targets.size(), {0, 0, 0});
+  pot.assign(targets.size(), 0);
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    const std::size_t i = targets[k];
+    for (const Source& s : all) {
+      if (s.id == p.id[i]) continue;
+      const Vec3 x{p.pos[i][0] - s.pos[0], p.pos[i][1] - s.pos[1], p.pos[i][2] - s.pos[2]};
+      const double r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+      double f, ph;
+      if (r2 > 0)
+        softened_pair(r2, std::max(h_soft[i], s.h), f, ph);
+      else
+        f = 0, ph = softened_potential_at_zero(std::max(h_soft[i], s.h));
+      for (int a = 0; a < 3; ++a) acc[k][a] -= G * s.mass * f * x[a];
+      pot[k] += G * s.mass * ph;
+    }
+  }
+}
+
+}  // namespace gadfly::gravity

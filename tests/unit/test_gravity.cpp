@@ -1,0 +1,273 @@
+// Tree gravity against direct summation (written here, independent of the tree) on a Plummer
+// sphere and on a clustered set with a density contrast above 1e4, for the relative and the
+// geometric opening criteria; and rank independence: the same particles split over the ranks
+// in three ways (all on rank 0 = the one-rank tree, interleaved, slabs) give the same forces to
+// round-off. Runs on 1, 2 and 3 ranks.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "gadfly/gravity/gravity_tree.hpp"
+#include "gadfly/gravity/softening.hpp"
+
+using gadfly::ParticleId;
+using gadfly::Vec3;
+using gadfly::gravity::Opening;
+using gadfly::gravity::TreeSettings;
+using gadfly::mpi::Communicator;
+
+namespace {
+
+struct Body {
+  Vec3 pos;
+  double mass;
+  ParticleId id;
+};
+
+// Plummer (1911) sphere, M = a = 1, radii from the inverted mass profile, truncated at 10 a.
+std::vector<Body> plummer(int n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Body> b(n);
+  const double xmax = std::pow(10.0, 3) / std::pow(101.0, 1.5);  // M(<10 a) / M
+  for (int i = 0; i < n; ++i) {
+    const double X = u(rng) * xmax;
+    const double r = 1.0 / std::sqrt(std::pow(X, -2.0 / 3.0) - 1.0);
+    const double ct = 2 * u(rng) - 1, ph = 2 * M_PI * u(rng), st = std::sqrt(1 - ct * ct);
+    b[i] = {{r * st * std::cos(ph), r * st * std::sin(ph), r * ct}, 1.0 / n, ParticleId(i + 1)};
+  }
+  return b;
+}
+
+// Four Plummer clumps of scale 1e-3 .. 0.3 in a uniform unit cube background: central density
+// over background density > 1e4 (checked by the test).
+std::vector<Body> clustered(int n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Body> b;
+  const double scales[4] = {1e-3, 1e-2, 0.05, 0.3};
+  const int n_bg = n / 5, n_clump = (n - n_bg) / 4;
+  for (int i = 0; i < n_bg; ++i)
+    b.push_back({{u(rng), u(rng), u(rng)}, 1.0 / n, ParticleId(b.size() + 1)});
+  for (int c = 0; c < 4; ++c) {
+    const Vec3 centre{0.2 + 0.6 * u(rng), 0.2 + 0.6 * u(rng), 0.2 + 0.6 * u(rng)};
+    for (int i = 0; i < n_clump; ++i) {
+      const double X = u(rng) * 0.99;
+      const double r = scales[c] / std::sqrt(std::pow(X, -2.0 / 3.0) - 1.0);
+      const double ct = 2 * u(rng) - 1, ph = 2 * M_PI * u(rng), st = std::sqrt(1 - ct * ct);
+      b.push_back({{centre[0] + r * st * std::cos(ph), centre[1] + r * st * std::sin(ph),
+                    centre[2] + r * ct},
+                   1.0 / n,
+                   ParticleId(b.size() + 1)});
+    }
+  }
+  return b;
+}
+
+// Keep this rank's share: 0 all on rank 0, 1 interleaved by index, 2 slabs in x.
+gadfly::particles::ParticleStore share(const Communicator& comm, const std::vector<Body>& all,
+                                       int how) {
+  std::vector<double> xs;
+  for (const Body& b : all) xs.push_back(b.pos[0]);
+  std::sort(xs.begin(), xs.end());
+  std::vector<const Body*> mine;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    int r = 0;
+    if (how == 1) r = int(i % comm.size());
+    if (how == 2)
+      r = int((std::lower_bound(xs.begin(), xs.end(), all[i].pos[0]) - xs.begin()) * comm.size() /
+              xs.size());
+    if (r == comm.rank()) mine.push_back(&all[i]);
+  }
+  gadfly::particles::ParticleStore p;
+  p.resize(mine.size(), 0);
+  for (std::size_t k = 0; k < mine.size(); ++k) {
+    p.pos[k] = mine[k]->pos;
+    p.mass[k] = mine[k]->mass;
+    p.id[k] = mine[k]->id;
+    p.type[k] = 1;
+  }
+  return p;
+}
+
+struct Force {
+  Vec3 acc;
+  double pot;
+};
+
+// Forces by ID, gathered on every rank.
+std::map<ParticleId, Force> tree_forces(const Communicator& comm, const std::vector<Body>& all,
+                                        int how, double h, const TreeSettings& s,
+                                        gadfly::gravity::GravityStats* stats = nullptr) {
+  auto p = share(comm, all, how);
+  std::vector<std::size_t> targets(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) targets[i] = i;
+  const std::vector<double> hs(p.size(), h);
+  std::vector<double> a_old(p.size(), 0.0);
+  // GADGET: the first computation is geometric; the relative criterion then uses its |a|.
+  TreeSettings geo = s;
+  geo.opening = Opening::Geometric;
+  gadfly::gravity::compute_tree_gravity(comm, p, hs, a_old, targets, geo);
+  if (s.opening == Opening::Relative) {
+    for (std::size_t i = 0; i < p.size(); ++i)
+      a_old[i] =
+          std::sqrt(p.acc_grav[i][0] * p.acc_grav[i][0] + p.acc_grav[i][1] * p.acc_grav[i][1] +
+                    p.acc_grav[i][2] * p.acc_grav[i][2]);
+    const auto st = gadfly::gravity::compute_tree_gravity(comm, p, hs, a_old, targets, s);
+    if (stats) *stats = st;
+  }
+  struct Rec {
+    ParticleId id;
+    Force f;
+  };
+  std::vector<Rec> mine;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    mine.push_back({p.id[i], {p.acc_grav[i], p.potential[i]}});
+  std::map<ParticleId, Force> out;
+  for (const Rec& r : comm.allgatherv(mine)) out[r.id] = r.f;
+  return out;
+}
+
+// Direct summation over all bodies at every 10th body, with the spline softening of
+// numerics.md 6.1 written out here.
+std::map<ParticleId, Force> direct(const std::vector<Body>& all, double h) {
+  std::map<ParticleId, Force> out;
+  for (std::size_t i = 0; i < all.size(); i += 10) {
+    Force f{{0, 0, 0}, 0};
+    for (const Body& b : all) {
+      if (b.id == all[i].id) continue;
+      Vec3 x;
+      double r2 = 0;
+      for (int a = 0; a < 3; ++a) x[a] = all[i].pos[a] - b.pos[a], r2 += x[a] * x[a];
+      const double r = std::sqrt(r2), q = r / h;
+      double g, w;
+      if (q >= 1) {
+        g = 1 / (r2 * r);
+        w = -1 / r;
+      } else if (q < 0.5) {
+        g = (32.0 / 3 - 192.0 / 5 * q * q + 32 * q * q * q) / (h * h * h);
+        w = (16.0 / 3 * q * q - 48.0 / 5 * std::pow(q, 4) + 32.0 / 5 * std::pow(q, 5) - 14.0 / 5) /
+            h;
+      } else {
+        g = (64.0 / 3 - 48 * q + 192.0 / 5 * q * q - 32.0 / 3 * q * q * q - 1 / (15 * q * q * q)) /
+            (h * h * h);
+        w = (1 / (15 * q) + 32.0 / 3 * q * q - 16 * q * q * q + 48.0 / 5 * std::pow(q, 4) -
+             32.0 / 15 * std::pow(q, 5) - 16.0 / 5) /
+            h;
+      }
+      for (int a = 0; a < 3; ++a) f.acc[a] -= b.mass * g * x[a];
+      f.pot += b.mass * w;
+    }
+    out[all[i].id] = f;
+  }
+  return out;
+}
+
+double norm(const Vec3& v) {
+  return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+// Median and 99th percentile of |a_tree - a_direct| / |a_direct|.
+std::pair<double, double> errors(const std::map<ParticleId, Force>& tree,
+                                 const std::map<ParticleId, Force>& ref) {
+  std::vector<double> e;
+  for (const auto& [id, f] : ref) {
+    const Force& t = tree.at(id);
+    e.push_back(norm({t.acc[0] - f.acc[0], t.acc[1] - f.acc[1], t.acc[2] - f.acc[2]}) /
+                norm(f.acc));
+  }
+  std::sort(e.begin(), e.end());
+  return {e[e.size() / 2], e[std::size_t(0.99 * (e.size() - 1))]};
+}
+
+TEST(GravityTree, SofteningMatchesNewtonOutsideSupportAndPlummerAtZero) {
+  double f, p;
+  gadfly::gravity::softened_pair(4.0, 1.0, f, p);  // r = 2 > h
+  EXPECT_DOUBLE_EQ(f, 1.0 / 8);
+  EXPECT_DOUBLE_EQ(p, -0.5);
+  // Continuity at u = 1/2 and u = 1 (the two polynomial pieces of numerics.md 6.1).
+  double f1, p1, f2, p2;
+  gadfly::gravity::softened_pair(std::pow(0.5 - 1e-12, 2), 1.0, f1, p1);
+  gadfly::gravity::softened_pair(std::pow(0.5 + 1e-12, 2), 1.0, f2, p2);
+  EXPECT_NEAR(f1, f2, 1e-9);
+  EXPECT_NEAR(p1, p2, 1e-9);
+  gadfly::gravity::softened_pair(std::pow(1 - 1e-12, 2), 1.0, f1, p1);
+  EXPECT_NEAR(f1, 1.0, 1e-9);
+  EXPECT_NEAR(p1, -1.0, 1e-9);
+  // phi(0) = -G m / eps with eps = h / 2.8.
+  EXPECT_DOUBLE_EQ(gadfly::gravity::softened_potential_at_zero(2.8), -1.0);
+}
+
+TEST(GravityTree, PlummerRelativeCriterionMatchesDirectSum) {
+  Communicator comm;
+  const auto all = plummer(20000, 11);
+  const double h = 2.8 * 0.01;
+  TreeSettings s;  // ErrTolForceAcc 0.0025 with quadrupoles (the defaults)
+  gadfly::gravity::GravityStats st;
+  const auto tree = tree_forces(comm, all, 2, h, s, &st);
+  const auto [median, p99] = errors(tree, direct(all, h));
+  if (comm.rank() == 0)
+    std::printf(
+        "Plummer 2e4, ErrTolForceAcc 0.0025: median %.3g, 99%% %.3g, %.0f nodes + %.0f "
+        "particles per target\n",
+        median, p99, double(st.node_terms) / st.targets, double(st.particle_terms) / st.targets);
+  // Issue 11 targets (GADGET-4 with quadrupoles on 2e4 particles: 6.2e-4 and 1.9e-3).
+  EXPECT_LE(median, 1e-3);
+  EXPECT_LE(p99, 3.2e-3);
+}
+
+TEST(GravityTree, PlummerGeometricCriterion) {
+  Communicator comm;
+  const auto all = plummer(20000, 12);
+  const double h = 2.8 * 0.01;
+  TreeSettings s;
+  s.opening = Opening::Geometric;
+  s.theta = 0.7;
+  const auto [median, p99] = errors(tree_forces(comm, all, 1, h, s), direct(all, h));
+  if (comm.rank() == 0)
+    std::printf("Plummer, ErrTolTheta 0.7: median %.3g, 99%% %.3g\n", median, p99);
+  EXPECT_LE(p99, 1e-2);  // issue 11: ErrTolTheta 0.7 within 1e-2
+}
+
+TEST(GravityTree, ClusteredSetRelativeCriterion) {
+  Communicator comm;
+  const auto all = clustered(20000, 13);
+  const double h = 2.8 * 1e-5;
+  // Density contrast: the innermost clump's half-mass density over the background density.
+  const double n_clump = (20000 - 4000) / 4.0, r_half = 1e-3 * 1.305;
+  const double contrast = (0.5 * n_clump / (4.0 / 3 * M_PI * std::pow(r_half, 3))) / 4000.0;
+  EXPECT_GT(contrast, 1e4);
+  TreeSettings s;
+  const auto [median, p99] = errors(tree_forces(comm, all, 2, h, s), direct(all, h));
+  if (comm.rank() == 0)
+    std::printf("clustered (contrast %.2g): median %.3g, 99%% %.3g\n", contrast, median, p99);
+  EXPECT_LE(median, 1e-3);
+  EXPECT_LE(p99, 3.2e-3);
+}
+
+TEST(GravityTree, ForcesDoNotDependOnHowParticlesAreSplit) {
+  Communicator comm;
+  const auto all = clustered(6000, 14);
+  const double h = 2.8 * 1e-4;
+  TreeSettings s;
+  const auto one = tree_forces(comm, all, 0, h, s);  // all on rank 0: the one-rank tree
+  for (int how = 1; how <= 2; ++how) {
+    const auto other = tree_forces(comm, all, how, h, s);
+    double worst = 0;
+    for (const auto& [id, f] : one) {
+      const Force& g = other.at(id);
+      worst =
+          std::max(worst, norm({g.acc[0] - f.acc[0], g.acc[1] - f.acc[1], g.acc[2] - f.acc[2]}) /
+                              norm(f.acc));
+      worst = std::max(worst, std::fabs(g.pot - f.pot) / std::fabs(f.pot));
+    }
+    // Same tree, same moments, same opening decisions: only the order of the final sums
+    // differs (home rank, then the others), i.e. a few ulps of the sum of ~1e3 terms.
+    EXPECT_LT(worst, 1e-12) << "split " << how;
+  }
+}
+
+}  // namespace
