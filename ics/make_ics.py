@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Write gadfly initial conditions: ``python3 ics/make_ics.py SUBCOMMAND [options]``.
 
-Subcommands: lattice, perturbed-lattice, plummer, sod, sedov, kh (``--help`` on each).
+Subcommands: lattice, perturbed-lattice, plummer, sod, sedov, kh, soundwave, toro123, noh,
+coldflow, deepbins, and the self-gravity set glass, cold-sphere, evrard, plummer-nbody
+(``--help`` on each).
 The generators live in the ``gadfly_ics`` package next to this script.
 """
 

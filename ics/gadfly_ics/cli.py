@@ -5,6 +5,7 @@ Example::
     python3 ics/make_ics.py sod -o sod_3d                 # 147456 particles, gamma 5/3
     python3 ics/make_ics.py sod --dim 1 --npart 900 --gamma 1.4 --mach 10 -o sod_1d
     python3 ics/make_ics.py plummer --npart 20000 --num-files 4 -o plummer
+    python3 ics/make_ics.py evrard --npart 30000 --hsml -o evrard      # self-gravity, G = 1
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from typing import List, Optional
 
 import numpy as np
 
-from . import extreme
+from . import extreme, gravity
 from .ictypes import ICs, TYPE_NAMES
 from .kh import kh_ics
 from .lattice import lattice_ics, perturbed_lattice_ics
@@ -173,6 +174,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="+1 right-moving (default), -1 left-moving")
     p.add_argument("--gamma", type=number, default=5.0 / 3.0, help="adiabatic index (5/3)")
     _common(p, "soundwave")
+    gravity.add_subcommands(sub, _common, number)  # glass, cold-sphere, evrard, plummer-nbody
     return parser
 
 
@@ -200,6 +202,8 @@ def make(args: argparse.Namespace) -> ICs:
                          kind=args.lattice)
     if c in extreme.COMMANDS:
         return extreme.make(args)
+    if c in gravity.COMMANDS:
+        return gravity.make(args)
     if c == "kh":
         return kh_ics(n=args.n, method=args.method, gamma=args.gamma, pressure=args.pressure,
                       rho1=args.rho1, rho2=args.rho2, vy_amp=args.vy_amp)

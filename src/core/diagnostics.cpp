@@ -71,7 +71,7 @@ void Simulation::write_statistics() {
   // Kinetic and thermal energy of the state at t (predicted for inactive particles); momentum
   // from the drift velocities, which every pair impulse changes antisymmetrically.
   using hydro::Scheme;
-  double sums[6] = {0, 0, 0, 0, 0, 0};  // e_kin, e_th, p_x, p_y, p_z, mass
+  double sums[7] = {0, 0, 0, 0, 0, 0, 0};  // e_kin, e_th, p_x, p_y, p_z, mass, e_pot
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     const bool gas = i < particles_.n_gas();
     const Vec3& v = particles_.vel_pred[i];
@@ -82,10 +82,13 @@ void Simulation::write_statistics() {
           m * scheme_.eos().u_of<Scheme::kThermal>(particles_.rho[i], particles_.thermal_pred[i]);
     for (int d = 0; d < 3; ++d) sums[2 + d] += m * particles_.vel[i][d];
     sums[5] += m;
+    // W = 1/2 sum m phi, each phi from the particle's last force computation (exact at full
+    // sync points, where every particle was just evaluated).
+    if (settings_.self_gravity) sums[6] += 0.5 * m * particles_.potential[i];
   }
-  double totals[6];
-  for (int k = 0; k < 6; ++k) totals[k] = comm_.ordered_sum(sums[k]);
-  logs_->energy(t, totals[0], totals[1], {totals[2], totals[3], totals[4]}, totals[5]);
+  double totals[7];
+  for (int k = 0; k < 7; ++k) totals[k] = comm_.ordered_sum(sums[k]);
+  logs_->energy(t, totals[0], totals[1], {totals[2], totals[3], totals[4]}, totals[5], totals[6]);
 }
 
 }  // namespace gadfly

@@ -16,8 +16,10 @@ void Simulation::begin_run() {
   if (schedule_->time_of(0) == settings_.time_begin || settings_.time_max == settings_.time_begin)
     write_snapshot();
   if (settings_.time_max == settings_.time_begin) return;
-  assign_time_steps();     // CFL, MaxSizeTimestep, neighbour bin rule
+  compute_gravity(true);   // geometric, then repeated with the relative criterion
+  assign_time_steps();     // CFL, gravity, MaxSizeTimestep, neighbour bin rule
   compute_hydro_forces();  // first half-kicks (pair weights of numerics.md 5.4)
+  kick();                  // the first half-kick of gravity
   finish_step();
   log_step();
 }
@@ -32,8 +34,10 @@ void Simulation::run() {
     drift_to(find_next_sync_point());  // positions of all; predicted state of inactive gas
     update_domain();                   // particle exchange, re-decomposition when due
     compute_density();                 // density loop for the active gas
+    compute_gravity(false);            // tree gravity of the active particles (all types)
     assign_time_steps();               // new steps of the active particles
     compute_hydro_forces();            // pair impulses (second and first half-kicks), wake-ups
+    kick();                            // gravity's second and first half-kicks
     finish_step();                     // close the step: synchronised state of the active
     log_step();                        // progress line, info.txt, cpu.txt, energy.txt
     check_run_limits();                // MaxMemSize, TimeLimitCPU

@@ -27,6 +27,20 @@ RunSettings read_run_settings(const params::ParameterSet& p) {
   s.ic_format = static_cast<int>(p.get_int("ICFormat"));
   s.snap_format = static_cast<int>(p.get_int("SnapFormat"));
   s.self_gravity = p.get_bool("SelfGravityOn");
+  s.gravity.opening = p.get_int("TypeOfOpeningCriterion") == 1 ? gravity::Opening::Relative
+                                                               : gravity::Opening::Geometric;
+  s.gravity.theta = p.get_double("ErrTolTheta");
+  s.gravity.alpha = p.get_double("ErrTolForceAcc");
+  s.grav_eta = p.get_double("ErrTolIntAccuracy");
+  // GADGET-4: each type names a softening class, each class has a softening length.
+  static const char* const kClassOfType[kNumTypes] = {
+      "SofteningClassOfPartType0", "SofteningClassOfPartType1", "SofteningClassOfPartType2",
+      "SofteningClassOfPartType3", "SofteningClassOfPartType4", "SofteningClassOfPartType5"};
+  static const char* const kClassSoftening[kNumTypes] = {
+      "SofteningComovingClass0", "SofteningComovingClass1", "SofteningComovingClass2",
+      "SofteningComovingClass3", "SofteningComovingClass4", "SofteningComovingClass5"};
+  for (int t = 0; t < kNumTypes; ++t)
+    s.softening[t] = p.get_double(kClassSoftening[p.get_int(kClassOfType[t])]);
   s.domain_imbalance_tolerance = p.get_double("DomainImbalanceTolerance");
   s.top_node_factor = p.get_double("TopNodeFactor");
   s.domain_count_slack = p.get_double("DomainCountSlack");
@@ -36,7 +50,7 @@ RunSettings read_run_settings(const params::ParameterSet& p) {
   s.max_mem_size_mb = p.get_int("MaxMemSize");
   s.units = UnitSystem::from(p.get_double("UnitLength_in_cm"), p.get_double("UnitMass_in_g"),
                              p.get_double("UnitVelocity_in_cm_per_s"),
-                             0.0);  // G from the units (GravityConstantInternal: with gravity)
+                             p.get_double("GravityConstantInternal"));
   s.omega0 = p.get_double("Omega0");
   s.omega_lambda = p.get_double("OmegaLambda");
   s.omega_baryon = p.get_double("OmegaBaryon");
@@ -61,8 +75,8 @@ DensitySettings read_density_settings(const params::ParameterSet& p) {
   DensitySettings s;
   s.des_num_ngb = p.get_double("DesNumNgb");
   if (s.des_num_ngb <= 0)
-    s.des_num_ngb = kernels::recommended_neighbours<kernels::DefaultKernel<kDim>>(
-        hydro::Scheme::kMeshless);
+    s.des_num_ngb =
+        kernels::recommended_neighbours<kernels::DefaultKernel<kDim>>(hydro::Scheme::kMeshless);
   const double dev = p.get_double("MaxNumNgbDeviation");
   s.max_num_ngb_deviation = dev > 0 ? dev : hydro::default_ngb_tolerance(s.des_num_ngb);
   s.max_hsml = p.get_double("MaxHsml");

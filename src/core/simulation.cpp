@@ -7,9 +7,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "gadfly/build_config.hpp"
 #include "gadfly/base/config_info.hpp"
 #include "gadfly/base/error.hpp"
+#include "gadfly/build_config.hpp"
 #include "gadfly/io/ic_reader.hpp"
 #include "gadfly/io/snapshot_writer.hpp"
 #include "gadfly/log/logger.hpp"
@@ -54,7 +54,8 @@ Simulation::Simulation(const mpi::Communicator& comm, params::ParameterSet param
       decomposition_(domain::DomainParams{settings_.domain_count_slack,
                                           settings_.domain_imbalance_tolerance - 1.0,
                                           1.0 / settings_.top_node_factor}),
-      timers_({"domain", "treebuild", "density", "hydro", "drift", "timeline", "io", "logs"}) {
+      timers_({"domain", "treebuild", "density", "hydro", "drift", "timeline", "io", "logs",
+               "gravity"}) {
   log::info("HYDRO: " + scheme_.description() + " with the " + std::string(config::kKernelName) +
             " kernel, DesNumNgb " + std::to_string(density_settings_.des_num_ngb) +
             (params_.get_double("DesNumNgb") > 0 ? "" : " (the kernel's recommended number)"));

@@ -40,8 +40,10 @@ void Simulation::close_segment() {
   if (t >= settings_.time_max) return;
   start_segment(t);
   compute_density();
+  compute_gravity(false);
   assign_time_steps();
   compute_hydro_forces();
+  kick();
   finish_step();
   // No progress line: this completes the sync point whose line was printed when it was reached
   // (the pairs paid their arrears then, and their first half-kicks now).
@@ -83,7 +85,8 @@ void Simulation::drift_to(IntTime ti) {
   const double h_cap = tree::max_search_radius<kDim>(box_);
   const hydro::IdealGas& eos = scheme_.eos();
   for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
-    for (int d = 0; d < 3; ++d) particles_.vel_pred[i][d] += particles_.acc_hydro[i][d] * dt;
+    for (int d = 0; d < 3; ++d)
+      particles_.vel_pred[i][d] += (particles_.acc_hydro[i][d] + particles_.acc_grav[i][d]) * dt;
     particles_.thermal_pred[i] =
         std::max(0.5 * particles_.thermal_pred[i],
                  particles_.thermal_pred[i] + particles_.dthermal_dt[i] * dt);
@@ -94,6 +97,9 @@ void Simulation::drift_to(IntTime ti) {
         eos.pressure<Scheme::kThermal>(particles_.rho[i], particles_.thermal_pred[i]);
     particles_.sound_speed[i] = eos.sound_speed(particles_.rho[i], particles_.pressure[i]);
   }
+  if (settings_.self_gravity)  // collisionless particles: predicted from their last |a|
+    for (std::size_t i = particles_.n_gas(); i < particles_.size(); ++i)
+      for (int d = 0; d < 3; ++d) particles_.vel_pred[i][d] += particles_.acc_grav[i][d] * dt;
   ti_current_ = ti;
 }
 
@@ -181,6 +187,20 @@ void Simulation::assign_time_steps() {
       if (cfl.dt < dt) {
         dt = cfl.dt;
         criterion = cfl.criterion;
+      }
+    }
+    if (settings_.self_gravity) {
+      // dt = sqrt(2 eta eps / |a|), eps Plummer-equivalent; gas: min(eps, H / 2) (numerics.md
+      // 5.1), |a| the total acceleration.
+      double eps = softening_of(i);
+      if (gas) eps = std::min(eps, 0.5 * particles_.hsml[i]);
+      const double a = total_acceleration(i);
+      if (a > 0 && eps > 0) {
+        const double dt_grav = std::sqrt(2 * settings_.grav_eta * eps / a);
+        if (dt_grav < dt) {
+          dt = dt_grav;
+          criterion = "gravity (sqrt(2 ErrTolIntAccuracy eps / |a|))";
+        }
       }
     }
     if (settings_.min_size_timestep > 0 && dt < settings_.min_size_timestep) {

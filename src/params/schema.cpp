@@ -8,6 +8,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "gadfly/base/types.hpp"
 #include "internal.hpp"
 
 namespace gadfly::params {
@@ -107,9 +108,9 @@ K reals(std::string_view n, Section s) {
 // --- Extra validations with a specific message -------------------------------------------
 
 std::string no_self_gravity(const Value& v) {
-  if (std::get<long long>(v) == 1)
-    return "self-gravity is not implemented yet; set SelfGravityOn 0 (it arrives with the "
-           "gravity module)";
+  if (std::get<long long>(v) == 1 && gadfly::kDim != 3)
+    return "self-gravity needs a 3D build (GADFLY_DIM 3); this build is " +
+           std::to_string(gadfly::kDim) + "D";
   return "";
 }
 
@@ -359,7 +360,88 @@ std::vector<KeySpec> build_schema() {
       flag("SelfGravityOn", S::Gravity)
           .def(0)
           .check(no_self_gravity)
-          .doc("1 = self-gravity of all particles (not implemented yet: 0 only)"),
+          .doc("1 = self-gravity of all particles: Barnes-Hut tree with quadrupoles, open "
+               "boundaries (3D builds)"),
+      real("GravityConstantInternal", S::Gravity)
+          .def(0)
+          .ge(0)
+          .doc("G in internal units (GADGET-4); 0 = from the unit system and CODATA 2018"),
+      integer("TypeOfOpeningCriterion", S::Gravity)
+          .def(1)
+          .one_of({0, 1})
+          .restart_ok()
+          .doc("tree opening: 0 = geometric (ErrTolTheta), 1 = GADGET's relative criterion "
+               "(ErrTolForceAcc); the first force computation is always geometric"),
+      real("ErrTolTheta", S::Gravity)
+          .def(0.7)
+          .gt(0)
+          .restart_ok()
+          .doc("opening angle of the geometric criterion l / r < theta (and of the first "
+               "force computation)"),
+      real("ErrTolForceAcc", S::Gravity)
+          .def(0.0025)
+          .gt(0)
+          .restart_ok()
+          .doc("relative criterion: a node is used if G M l^2 / r^4 <= alpha |a_old|"),
+      real("ErrTolIntAccuracy", S::Gravity)
+          .def(0.025)
+          .gt(0)
+          .restart_ok()
+          .doc("gravitational time step dt = sqrt(2 eta eps / |a|) (GADGET-4 eta)"),
+      real("SofteningComovingClass0", S::Gravity)
+          .def(0)
+          .ge(0)
+          .doc("Plummer-equivalent softening length of softening class 0 (GADGET-4; spline "
+               "support 2.8 times it; 0 = unsoftened)"),
+      real("SofteningComovingClass1", S::Gravity)
+          .def(0)
+          .ge(0)
+          .doc("Plummer-equivalent softening length of softening class 1 (GADGET-4; spline "
+               "support 2.8 times it; 0 = unsoftened)"),
+      real("SofteningComovingClass2", S::Gravity)
+          .def(0)
+          .ge(0)
+          .doc("Plummer-equivalent softening length of softening class 2 (GADGET-4; spline "
+               "support 2.8 times it; 0 = unsoftened)"),
+      real("SofteningComovingClass3", S::Gravity)
+          .def(0)
+          .ge(0)
+          .doc("Plummer-equivalent softening length of softening class 3 (GADGET-4; spline "
+               "support 2.8 times it; 0 = unsoftened)"),
+      real("SofteningComovingClass4", S::Gravity)
+          .def(0)
+          .ge(0)
+          .doc("Plummer-equivalent softening length of softening class 4 (GADGET-4; spline "
+               "support 2.8 times it; 0 = unsoftened)"),
+      real("SofteningComovingClass5", S::Gravity)
+          .def(0)
+          .ge(0)
+          .doc("Plummer-equivalent softening length of softening class 5 (GADGET-4; spline "
+               "support 2.8 times it; 0 = unsoftened)"),
+      integer("SofteningClassOfPartType0", S::Gravity)
+          .def(0)
+          .one_of({0, 1, 2, 3, 4, 5})
+          .doc("softening class of particle type 0 (GADGET-4; default: class 0)"),
+      integer("SofteningClassOfPartType1", S::Gravity)
+          .def(1)
+          .one_of({0, 1, 2, 3, 4, 5})
+          .doc("softening class of particle type 1 (GADGET-4; default: class 1)"),
+      integer("SofteningClassOfPartType2", S::Gravity)
+          .def(2)
+          .one_of({0, 1, 2, 3, 4, 5})
+          .doc("softening class of particle type 2 (GADGET-4; default: class 2)"),
+      integer("SofteningClassOfPartType3", S::Gravity)
+          .def(3)
+          .one_of({0, 1, 2, 3, 4, 5})
+          .doc("softening class of particle type 3 (GADGET-4; default: class 3)"),
+      integer("SofteningClassOfPartType4", S::Gravity)
+          .def(4)
+          .one_of({0, 1, 2, 3, 4, 5})
+          .doc("softening class of particle type 4 (GADGET-4; default: class 4)"),
+      integer("SofteningClassOfPartType5", S::Gravity)
+          .def(5)
+          .one_of({0, 1, 2, 3, 4, 5})
+          .doc("softening class of particle type 5 (GADGET-4; default: class 5)"),
 
       // Cosmology
       flag("ComovingIntegrationOn", S::Cosmology)
@@ -455,14 +537,15 @@ const std::vector<std::pair<std::string_view, std::string_view>>& not_implemente
   // accepted and then ignored is a silently different run); each comes back into the schema
   // with the module that makes it act.
   static const std::vector<std::pair<std::string_view, std::string_view>> keys = {
-      {"GravityConstantInternal",
-       "G enters with self-gravity; until then it would act on "
-       "nothing"},
-      {"ErrTolIntAccuracy", "the gravitational time step criterion arrives with self-gravity"},
-      {"TypeOfOpeningCriterion", "the gravity tree arrives with self-gravity"},
-      {"ErrTolTheta", "the gravity tree arrives with self-gravity"},
-      {"ErrTolForceAcc", "the gravity tree arrives with self-gravity"},
-      {"ErrTolThetaMax", "the gravity tree arrives with self-gravity"},
+      {"ErrTolThetaMax",
+       "GADGET-4's upper bound on the opening angle of the relative "
+       "criterion is not implemented; the 0.6 l rule guards against wide nodes"},
+      {"SofteningMaxPhysClass0", "a maximum physical softening needs comoving integration"},
+      {"SofteningMaxPhysClass1", "a maximum physical softening needs comoving integration"},
+      {"SofteningMaxPhysClass2", "a maximum physical softening needs comoving integration"},
+      {"SofteningMaxPhysClass3", "a maximum physical softening needs comoving integration"},
+      {"SofteningMaxPhysClass4", "a maximum physical softening needs comoving integration"},
+      {"SofteningMaxPhysClass5", "a maximum physical softening needs comoving integration"},
       {"MinGasHsmlFractional",
        "it is relative to the gravitational softening, which arrives with "
        "self-gravity; use MaxHsml for an upper bound"},

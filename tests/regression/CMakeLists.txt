@@ -110,6 +110,7 @@ endforeach()
 
 # 3. Ballistic drift in a periodic 2 x 1 x 0.5 box, on 1 and 3 ranks (one driver).
 gadfly_regression(NAME regression.ballistic_drift SCRIPT ballistic_drift.py NP 3)
+gadfly_regression(NAME regression.gravity.plummer SCRIPT plummer_gravity.py NP 2 TIMEOUT 900)
 
 # 4. TimeMax = TimeBegin with gas: exactly one snapshot, exit 0 (2 ranks).
 gadfly_regression(NAME regression.single_snapshot SCRIPT single_snapshot.py NP 2 ARGS --np 2)

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "gadfly/base/types.hpp"
 #include "gadfly/params/parameters.hpp"
 
 namespace fs = std::filesystem;
@@ -290,9 +291,14 @@ TEST(ParamsParse, FlagsAreZeroOrOne) {
 }
 
 TEST(ParamsParse, UnimplementedPhysicsRefusedWithClearMessage) {
-  EXPECT_EQ(only_error(parse(kMinimal + "SelfGravityOn 1\n")),
-            "run.param:5: key 'SelfGravityOn' value '1' refused: self-gravity is not implemented "
-            "yet; set SelfGravityOn 0 (it arrives with the gravity module)");
+  // Self-gravity acts in 3D builds and is refused by name in 1D and 2D builds.
+  if (gadfly::kDim == 3)
+    EXPECT_TRUE(parse(kMinimal + "SelfGravityOn 1\n").ok());
+  else
+    EXPECT_EQ(only_error(parse(kMinimal + "SelfGravityOn 1\n")),
+              "run.param:5: key 'SelfGravityOn' value '1' refused: self-gravity needs a 3D "
+              "build (GADFLY_DIM 3); this build is " +
+                  std::to_string(gadfly::kDim) + "D");
   EXPECT_EQ(only_error(parse(kMinimal + "ComovingIntegrationOn 1\n")),
             "run.param:5: key 'ComovingIntegrationOn' value '1' refused: comoving integration "
             "(cosmology) is not implemented yet; set ComovingIntegrationOn 0");
@@ -301,15 +307,14 @@ TEST(ParamsParse, UnimplementedPhysicsRefusedWithClearMessage) {
 
 TEST(ParamsParse, KeysNotImplementedYetRefusedByName) {
   // GADGET-4 keys whose module does not exist yet: refused, never accepted and ignored.
-  EXPECT_EQ(only_error(parse(kMinimal + "ErrTolTheta 0.5\n")),
-            "run.param:5: key 'ErrTolTheta': not implemented yet (the gravity tree arrives with "
-            "self-gravity); remove the line");
+  EXPECT_EQ(only_error(parse(kMinimal + "SofteningMaxPhysClass1 0.5\n")),
+            "run.param:5: key 'SofteningMaxPhysClass1': not implemented yet (a maximum physical "
+            "softening needs comoving integration); remove the line");
   EXPECT_EQ(only_error(parse(kMinimal + "CpuTimeBetRestartFile 3600\n")),
             "run.param:5: key 'CpuTimeBetRestartFile': not implemented yet (restart files are not "
             "written yet; TimeLimitCPU ends a run with a final snapshot); remove the line");
   for (const char* key :
-       {"GravityConstantInternal", "ErrTolIntAccuracy", "TypeOfOpeningCriterion", "ErrTolForceAcc",
-        "ErrTolThetaMax", "MinGasHsmlFractional", "Hubble", "ICVelocitiesArePeculiar"}) {
+       {"ErrTolThetaMax", "MinGasHsmlFractional", "Hubble", "ICVelocitiesArePeculiar"}) {
     const std::string e = only_error(parse(kMinimal + key + " 1\n"));
     EXPECT_NE(e.find(std::string("key '") + key + "': not implemented yet ("), std::string::npos)
         << e;
@@ -413,7 +418,7 @@ TEST(ParamsParse, AllProblemsReportedAtOnceInLineOrder) {
       "MaxMemSize 1.5\n"        // 6: not an integer
       "TimeMax 2\n"             // 7: duplicate
       "BoxSize 1 2\n"           // 8: count
-      "SelfGravityOn 1\n";      // 9: refused
+      "ErrTolThetaMax 1\n";     // 9: refused (not implemented)
   const ParseResult r = parse(text);
   ASSERT_EQ(r.errors.size(), 7u) << all_errors(r);
   EXPECT_EQ(r.errors[0].rfind("run.param:4: unknown key 'TimeBetSnapshots'", 0), 0u);
@@ -421,7 +426,7 @@ TEST(ParamsParse, AllProblemsReportedAtOnceInLineOrder) {
   EXPECT_EQ(r.errors[2].rfind("run.param:6: key 'MaxMemSize'", 0), 0u);
   EXPECT_EQ(r.errors[3].rfind("run.param:7: duplicate key 'TimeMax'", 0), 0u);
   EXPECT_EQ(r.errors[4].rfind("run.param:8: key 'BoxSize'", 0), 0u);
-  EXPECT_EQ(r.errors[5].rfind("run.param:9: key 'SelfGravityOn'", 0), 0u);
+  EXPECT_EQ(r.errors[5].rfind("run.param:9: key 'ErrTolThetaMax'", 0), 0u);
   EXPECT_EQ(r.errors[6].rfind("run.param: missing required key 'TimeBetSnapshot'", 0), 0u);
 
   const std::string block = gadfly::params::format_errors(r);

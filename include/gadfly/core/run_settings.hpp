@@ -4,12 +4,14 @@
 /// these are the ones of core/ (files, output schedule, time, domain).
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "gadfly/base/types.hpp"
 #include "gadfly/base/units.hpp"
+#include "gadfly/gravity/gravity_tree.hpp"
 #include "gadfly/params/parameters.hpp"
 
 namespace gadfly {
@@ -28,7 +30,10 @@ struct RunSettings {
   double max_size_timestep = 0, min_size_timestep = 0;
   std::optional<std::vector<double>> box_size;  ///< 1 or 3 values from the file, if given
   int ic_format = 3, snap_format = 3;           ///< 3 = HDF5, the only formats so far
-  bool self_gravity = false;  ///< SelfGravityOn (0 only, until the gravity module)
+  bool self_gravity = false;                    ///< SelfGravityOn
+  gravity::TreeSettings gravity;  ///< opening criterion (G is set from the units at start)
+  double grav_eta = 0.025;        ///< ErrTolIntAccuracy
+  std::array<double, kNumTypes> softening{};  ///< Plummer-equivalent eps of each type
   double domain_imbalance_tolerance = 1.1;
   double top_node_factor = 32;        ///< TopNodeFactor
   double domain_count_slack = 0.1;    ///< DomainCountSlack

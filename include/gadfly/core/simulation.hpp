@@ -51,6 +51,8 @@ class Simulation {
   void compute_density();
   void assign_time_steps();
   void compute_hydro_forces();
+  void compute_gravity(bool first);
+  void kick();
   void finish_step();
   void write_snapshot();
   void write_statistics();
@@ -59,7 +61,17 @@ class Simulation {
   void apply_energy_floor();
 
   /// Phases of cpu.txt, in the order of the timer names given in the constructor.
-  enum Phase : std::size_t { kDomain, kTreeBuild, kDensity, kHydro, kDrift, kTimeline, kIo, kLogs };
+  enum Phase : std::size_t {
+    kDomain,
+    kTreeBuild,
+    kDensity,
+    kHydro,
+    kDrift,
+    kTimeline,
+    kIo,
+    kLogs,
+    kGravity
+  };
 
   // --- helpers ----------------------------------------------------------------------
   void prepare_output_dir();
@@ -72,6 +84,10 @@ class Simulation {
   /// run limit (TimeLimitCPU) asked the run to stop.
   IntTime stop_tick() const { return ti_stop_; }
   double current_time() const;
+  /// Plummer-equivalent softening of particle i (its type's class).
+  double softening_of(std::size_t i) const;
+  /// |a| of particle i from its last force computations (gravity + hydro).
+  double total_acceleration(std::size_t i) const;
   /// The sync point at tick now for the scheme's loops (next_sync: now until known).
   hydro::SyncPoint sync_point(IntTime now) const { return {now, now, timeline_.tick_length()}; }
 

@@ -42,7 +42,8 @@ class LogFiles {
                 const std::vector<long long>& gas, const std::vector<long long>& active,
                 double tick_length);
   /// Append a line to energy.txt: time, energies, momentum, mass.
-  void energy(double time, double e_kin, double e_thermal, const Vec3& momentum, double mass);
+  void energy(double time, double e_kin, double e_thermal, const Vec3& momentum, double mass,
+              double e_pot = 0);
   /// Append a line to domain.txt.
   void domain(long long step, double time, double max_over_mean_count, double max_over_mean_cost);
 

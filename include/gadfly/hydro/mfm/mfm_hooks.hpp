@@ -65,7 +65,8 @@ class MfmScheme {
   /// (sound-wave test; numerics.md 5.4 "the particle velocity used for drifting").
   Vec3 drift_velocity(const particles::ParticleStore& p, std::size_t i, double dt) const {
     Vec3 v;
-    for (int d = 0; d < 3; ++d) v[d] = p.vel_pred[i][d] + 0.5 * p.acc_hydro[i][d] * dt;
+    for (int d = 0; d < 3; ++d)
+      v[d] = p.vel_pred[i][d] + 0.5 * (p.acc_hydro[i][d] + p.acc_grav[i][d]) * dt;
     return v;
   }
   /// Synchronised u of a particle closing its step. MFM books the prepaid part as total
@@ -79,6 +80,21 @@ class MfmScheme {
     }
     p.thermal_pred[i] = p.thermal[i] + 0.5 * v2 - p.prepaid_thermal[i] - 0.5 * w2;
     p.u[i] = p.thermal_pred[i];
+  }
+  /// After a gravity kick of particle i (velocity and prepaid velocity were v_old and
+  /// prepaid_old): the total energy changes by exactly the kinetic energy, so u is unchanged
+  /// (numerics.md 6.4). The prepaid total energy takes the kinetic change of the drift velocity
+  /// minus that of the synchronised one, so synchronise() gives back the same u.
+  void gravity_kick(particles::ParticleStore& p, std::size_t i, const Vec3& v_old,
+                    const Vec3& prepaid_old) const {
+    double dv2 = 0, dw2 = 0;
+    for (int d = 0; d < 3; ++d) {
+      const double w_old = v_old[d] - prepaid_old[d];
+      const double w_new = p.vel[i][d] - p.prepaid_vel[i][d];
+      dv2 += (p.vel[i][d] - v_old[d]) * (p.vel[i][d] + v_old[d]);
+      dw2 += (w_new - w_old) * (w_new + w_old);
+    }
+    p.prepaid_thermal[i] += 0.5 * (dv2 - dw2);
   }
   /// The safeguard counters of the step, if a serious one fired (never silent).
   void report_step(long long step) { report(false, step); }

@@ -59,6 +59,8 @@ class SphScheme {
     p.thermal_pred[i] = p.thermal[i] - p.prepaid_thermal[i];
     p.u[i] = eos_.u_of<kThermal>(p.rho[i], p.thermal_pred[i]);
   }
+  /// A gravity kick changes only the velocity (entropy formulation, numerics.md 6.4).
+  void gravity_kick(particles::ParticleStore&, std::size_t, const Vec3&, const Vec3&) const {}
   /// SPH has no per-step counters.
   void report_step(long long) {}
   /// Nor run totals.

@@ -1,0 +1,86 @@
+#!/usr/bin/env python3
+"""Regression: a collisionless Plummer sphere in equilibrium under self-gravity.
+
+10^4 type-1 particles (ics/gadfly_ics/gravity.py: Aarseth, Henon & Wielen 1974 sampling,
+M = a = G = 1, truncated at 20 a), softening eps = 0.01 a, tree with quadrupoles and the
+relative opening criterion (ErrTolForceAcc 0.0025), individual time steps from
+sqrt(2 ErrTolIntAccuracy eps / |a|), ErrTolIntAccuracy 0.0025, run to t = 10 = 10 dynamical
+times sqrt(a^3 / G M), on 1 and on 2 ranks.
+
+Asserted (issue 11 targets):
+
+* exit 0 on both rank counts, with the GRAVITY line in the log;
+* the Lagrangian radii of 10, 50 and 90 % of the mass at t = 10 within 2 % of those of the ICs
+  (an equilibrium does not evolve; with 10^4 particles the sampling noise of r_10 is ~1 %);
+* the total energy K + W of energy.txt (W = 1/2 sum m phi from the tree) conserved to 1e-3
+  over the run (individual steps conserve it only to integration accuracy, numerics.md 6.4);
+* the initial virial ratio 2K/|W| within 3 % of 1 (the ICs are in equilibrium; 3 % allows for
+  the sampling noise of K and the softening's change of W).
+"""
+
+from __future__ import annotations
+
+import os
+
+import h5py
+import numpy as np
+
+from gadfly_testlib import Checker, Runner, common_parser, fresh_dir, setup_paths, write_params
+
+N_PART = 10000
+T_END = 10.0
+FRACTIONS = [0.1, 0.5, 0.9]
+
+
+def radii(path: str) -> np.ndarray:
+    from gadfly_py.gravity import lagrangian_radii
+    with h5py.File(path, "r") as f:
+        g = f["PartType1"]
+        return lagrangian_radii(g["Coordinates"][:], g["Masses"][:], FRACTIONS)
+
+
+def main() -> None:
+    ap = common_parser(__doc__.splitlines()[1])
+    args = ap.parse_args()
+    setup_paths(args.source_dir)
+    from gadfly_ics import write_ics
+    from gadfly_ics.gravity import plummer_nbody_ics
+    work = fresh_dir(args.workdir)
+    ic = os.path.join(work, "plummer")
+    write_ics(plummer_nbody_ics(npart=N_PART, seed=7), ic)
+    runner = Runner(args)
+    c = Checker("Plummer sphere in equilibrium, self-gravity")
+    for n in (1, 2):
+        out = os.path.join(work, f"np{n}", "output")
+        os.makedirs(os.path.dirname(out))
+        param = write_params(os.path.join(work, f"np{n}", "plummer.param"), {
+            "InitCondFile": ic, "OutputDir": out, "TimeBegin": 0.0, "TimeMax": T_END,
+            "TimeBetSnapshot": T_END, "TimeOfFirstSnapshot": 0.0, "TimeBetStatistics": 0.5,
+            "SelfGravityOn": 1, "GravityConstantInternal": 1.0,
+            "SofteningComovingClass1": 0.01, "ErrTolIntAccuracy": 0.0025,
+            "MaxSizeTimestep": 0.05})
+        r = runner.run_ok(n, [param], work, log=os.path.join(work, f"np{n}", "gadfly.log"),
+                          timeout=600)
+        c.check("GRAVITY: tree with quadrupoles" in r.stdout, f"np{n}: GRAVITY line")
+        s0, s1 = (os.path.join(out, f"snapshot_{k:03d}.hdf5") for k in (0, 1))
+        if not (os.path.isfile(s0) and os.path.isfile(s1)):
+            c.check(False, f"np{n}: snapshots 000 and 001 exist")
+            continue
+        r0, r1 = radii(s0), radii(s1)
+        for f, a, b in zip(FRACTIONS, r0, r1):
+            c.check(abs(b / a - 1) <= 0.02,
+                    f"np{n}: r_{int(f * 100)} {a:.4f} -> {b:.4f} at t = {T_END:g} "
+                    f"({100 * (b / a - 1):+.2f} %, limit 2 %)")
+        e = np.atleast_2d(np.loadtxt(os.path.join(out, "energy.txt"), comments="#"))
+        E0 = e[0, 1]
+        drift = float(np.max(np.abs(e[:, 1] - E0)) / abs(E0))
+        c.check(drift <= 1e-3, f"np{n}: max |E - E0| / |E0| = {drift:.2e} <= 1e-3")
+        virial = 2 * e[0, 2] / abs(e[0, 8])
+        c.check(abs(virial - 1) <= 0.03, f"np{n}: initial 2K/|W| = {virial:.4f} (1 within 3 %)")
+        c.figure(f"np{n}: E0 = {E0:.6f}, energy drift {drift:.2e}, radii "
+                 + ", ".join(f"{a:.4f}->{b:.4f}" for a, b in zip(r0, r1)))
+    c.finish()
+
+
+if __name__ == "__main__":
+    main()
