@@ -428,6 +428,14 @@ def add_subcommands(sub, common, number) -> None:
                            help="most points in the glass cube that is tiled to cover the "
                                 "sphere (default %(default)s)")
 
+    def sphere_args(p, u_help: str) -> None:
+        p.add_argument("--npart", type=int, default=30000,
+                       help="approximate particles in the sphere (default 30000)")
+        p.add_argument("--u", type=number, default=None, help=u_help)
+        p.add_argument("--mass", type=number, default=1.0, help="sphere mass M (default 1)")
+        p.add_argument("--radius", type=number, default=1.0, help="sphere radius R (default 1)")
+        glass_args(p)
+
     p = sub.add_parser("glass", help="periodic glass: random points relaxed by repulsion")
     p.add_argument("--npart", type=int, default=32768, help="particles (default 32768)")
     p.add_argument("--box", type=number, default=1.0, help="box side (default 1)")
@@ -440,26 +448,14 @@ def add_subcommands(sub, common, number) -> None:
 
     p = sub.add_parser("cold-sphere", help="uniform cold sphere from a glass, G = M = R = 1 "
                                            "(free-fall collapse, numerics.md 8.11)")
-    p.add_argument("--npart", type=int, default=30000,
-                   help="approximate particles in the sphere (default 30000)")
     p.add_argument("--type", dest="ptype", type=int, choices=(0, 1), default=1,
                    help="1 dark matter (default) or 0 gas")
-    p.add_argument("--u", type=number, default=None,
-                   help="gas internal energy (default 1e-6 G M/R)")
-    p.add_argument("--mass", type=number, default=1.0, help="sphere mass M (default 1)")
-    p.add_argument("--radius", type=number, default=1.0, help="sphere radius R (default 1)")
-    glass_args(p)
+    sphere_args(p, "gas internal energy (default 1e-6 G M/R)")
     common(p, "cold_sphere")
 
     p = sub.add_parser("evrard", help="Evrard (1988) collapse: gas sphere rho ~ 1/r, "
                                       "u = 0.05 (numerics.md 8.8)")
-    p.add_argument("--npart", type=int, default=30000,
-                   help="approximate particles in the sphere (default 30000)")
-    p.add_argument("--u", type=number, default=None,
-                   help="internal energy (default 0.05 G M/R)")
-    p.add_argument("--mass", type=number, default=1.0, help="sphere mass M (default 1)")
-    p.add_argument("--radius", type=number, default=1.0, help="sphere radius R (default 1)")
-    glass_args(p)
+    sphere_args(p, "internal energy (default 0.05 G M/R)")
     common(p, "evrard")
 
     p = sub.add_parser("plummer-nbody", help="collisionless Plummer sphere in equilibrium "

@@ -7,33 +7,19 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <tuple>
 
 #include "gadfly/gravity/softening.hpp"
 #include "gadfly/mpi/import_export.hpp"
+#include "gadfly/tree/morton.hpp"
 
 namespace gadfly::gravity {
 namespace {
 
 constexpr int kBits = 21;  // Morton key bits per axis (63-bit keys)
 
-std::uint64_t spread3(std::uint64_t x) {
-  x &= 0x1fffffULL;
-  x = (x | x << 32) & 0x1f00000000ffffULL;
-  x = (x | x << 16) & 0x1f0000ff0000ffULL;
-  x = (x | x << 8) & 0x100f00f00f00f00fULL;
-  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-  x = (x | x << 2) & 0x1249249249249249ULL;
-  return x;
-}
-std::uint64_t compact3(std::uint64_t x) {
-  x &= 0x1249249249249249ULL;
-  x = (x | x >> 2) & 0x10c30c30c30c30c3ULL;
-  x = (x | x >> 4) & 0x100f00f00f00f00fULL;
-  x = (x | x >> 8) & 0x1f0000ff0000ffULL;
-  x = (x | x >> 16) & 0x1f00000000ffffULL;
-  x = (x | x >> 32) & 0x1fffffULL;
-  return x;
-}
+using tree::compact3;
+using tree::spread3;
 
 /// Mass moments of a node: mass, centre of mass, traceless quadrupole about it
 /// (Q_ab = sum m (3 y_a y_b - y^2 delta_ab), y = x - com; xx, yy, zz, xy, xz, yz), largest h.
@@ -135,6 +121,30 @@ struct Source {
   std::uint64_t key;
 };
 
+/// The range of the key-sorted particles v that lies in the cell (level, prefix).
+std::pair<std::uint32_t, std::uint32_t> key_range(const std::vector<Source>& v, int level,
+                                                  std::uint64_t prefix) {
+  if (level == 0) return {0, std::uint32_t(v.size())};
+  const int shift = 3 * (kBits - level);
+  const std::uint64_t lo = prefix << shift, hi = (prefix + 1) << shift;
+  auto key_less = [](const Source& s, std::uint64_t k) { return s.key < k; };
+  const auto b = std::lower_bound(v.begin(), v.end(), lo, key_less) - v.begin();
+  const auto e = std::lower_bound(v.begin(), v.end(), hi, key_less) - v.begin();
+  return {std::uint32_t(b), std::uint32_t(e)};
+}
+
+/// Moments of the particles v[begin, end) (a leaf), combined in their (key, ID) order.
+Moments leaf_moments(const std::vector<Source>& v, std::uint32_t begin, std::uint32_t end,
+                     const Vec3& fallback_com) {
+  std::vector<Moments> parts(end - begin);
+  for (std::uint32_t k = begin; k < end; ++k) {
+    parts[k - begin].mass = v[k].mass;
+    parts[k - begin].com = v[k].pos;
+    parts[k - begin].hmax = v[k].h;
+  }
+  return combine(parts, fallback_com);
+}
+
 /// Record of a local root, sent by its owner to all ranks.
 struct RootRecord {
   int top;
@@ -175,7 +185,9 @@ class Tree {
  private:
   void build_cube(const particles::ParticleStore& p);
   void sort_local(const particles::ParticleStore& p, const std::vector<double>& h_soft);
-  std::pair<std::uint32_t, std::uint32_t> local_range(int level, std::uint64_t prefix) const;
+  std::pair<std::uint32_t, std::uint32_t> local_range(int level, std::uint64_t prefix) const {
+    return key_range(local_, level, prefix);
+  }
   void refine_top();
   void build_local_roots();
   void share_leaves_and_roots();
@@ -274,16 +286,6 @@ void Tree::sort_local(const particles::ParticleStore& p, const std::vector<doubl
   std::sort(local_.begin(), local_.end(), [](const Source& a, const Source& b) {
     return a.key < b.key || (a.key == b.key && a.id < b.id);
   });
-}
-
-std::pair<std::uint32_t, std::uint32_t> Tree::local_range(int level, std::uint64_t prefix) const {
-  if (level == 0) return {0, std::uint32_t(local_.size())};
-  const int shift = 3 * (kBits - level);
-  const std::uint64_t lo = prefix << shift, hi = (prefix + 1) << shift;
-  auto key_less = [](const Source& s, std::uint64_t k) { return s.key < k; };
-  const auto b = std::lower_bound(local_.begin(), local_.end(), lo, key_less) - local_.begin();
-  const auto e = std::lower_bound(local_.begin(), local_.end(), hi, key_less) - local_.begin();
-  return {std::uint32_t(b), std::uint32_t(e)};
 }
 
 void Tree::refine_top() {
@@ -391,17 +393,11 @@ std::int32_t Tree::build_subtree(std::uint32_t begin, std::uint32_t end) {
   std::vector<Moments> parts;
   for (std::int32_t i = n_end - 1; i >= root; --i) {
     LocalNode& nd = nodes_[i];
-    parts.clear();
     if (nd.leaf) {
       nd.next = i + 1;
-      for (std::uint32_t k = nd.begin; k < nd.end; ++k) {
-        Moments pm;
-        pm.mass = local_[k].mass;
-        pm.com = local_[k].pos;
-        pm.hmax = local_[k].h;
-        parts.push_back(pm);
-      }
+      nd.m = leaf_moments(local_, nd.begin, nd.end, nd.cell.center);
     } else {
+      parts.clear();
       // The subtree ends where the range of the last particle's leaf ends: the first node after
       // i whose range starts at nd.end (or the end of this build).
       std::int32_t c = i + 1;
@@ -410,8 +406,8 @@ std::int32_t Tree::build_subtree(std::uint32_t begin, std::uint32_t end) {
         c = nodes_[c].next;
       }
       nd.next = c;
+      nd.m = combine(parts, nd.cell.center);
     }
-    nd.m = combine(parts, nd.cell.center);
   }
   return root;
 }
@@ -455,29 +451,15 @@ void Tree::share_leaves_and_roots() {
   }
   // Shared leaves: their particle ranges and moments; internal nodes from their children,
   // children before parents (they are appended after their parent).
-  auto key_less = [](const Source& s, std::uint64_t k) { return s.key < k; };
   std::vector<Moments> parts;
   for (std::size_t t = top_.size(); t-- > 0;) {
     TopNode& nd = top_[t];
-    parts.clear();
     if (nd.kind == TopKind::SharedLeaf) {
-      const int shift = 3 * (kBits - nd.level);
-      const std::uint64_t lo = nd.level == 0 ? 0 : nd.prefix << shift;
-      const std::uint64_t hi = nd.level == 0 ? ~0ULL : (nd.prefix + 1) << shift;
-      nd.shared_begin = std::uint32_t(
-          std::lower_bound(shared_.begin(), shared_.end(), lo, key_less) - shared_.begin());
-      nd.shared_end = std::uint32_t(std::lower_bound(shared_.begin(), shared_.end(), hi, key_less) -
-                                    shared_.begin());
+      std::tie(nd.shared_begin, nd.shared_end) = key_range(shared_, nd.level, nd.prefix);
       nd.cell = cube_.cell_of(shared_[nd.shared_begin].key, shared_[nd.shared_end - 1].key);
-      for (std::uint32_t k = nd.shared_begin; k < nd.shared_end; ++k) {
-        Moments pm;
-        pm.mass = shared_[k].mass;
-        pm.com = shared_[k].pos;
-        pm.hmax = shared_[k].h;
-        parts.push_back(pm);
-      }
-      nd.m = combine(parts, nd.cell.center);
+      nd.m = leaf_moments(shared_, nd.shared_begin, nd.shared_end, nd.cell.center);
     } else if (nd.kind == TopKind::Internal) {
+      parts.clear();
       nd.cell = cube_.cell_of(nd.prefix << 3 * (kBits - nd.level),
                               ((nd.prefix + 1) << 3 * (kBits - nd.level)) - 1);
       for (int c = 0; c < nd.num_children; ++c) parts.push_back(top_[nd.first_child + c].m);
