@@ -71,6 +71,14 @@ void Simulation::write_statistics() {
   // Kinetic and thermal energy of the state at t (predicted for inactive particles); momentum
   // from the drift velocities, which every pair impulse changes antisymmetrically.
   using hydro::Scheme;
+  // Between full sync points the stored potentials are those of each particle's last force
+  // computation; W then needs the potential of the current positions (GADGET-2 computes it
+  // for the statistics in the same way).
+  bool stale = false;  // some particle's last force lies before now
+  for (std::size_t i = 0; i < particles_.size() && settings_.self_gravity; ++i)
+    stale = stale || particles_.ti_begin[i] != ti_current_;
+  const std::vector<double> phi =
+      settings_.self_gravity && comm_.any(stale) ? current_potential() : particles_.potential;
   double sums[7] = {0, 0, 0, 0, 0, 0, 0};  // e_kin, e_th, p_x, p_y, p_z, mass, e_pot
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     const bool gas = i < particles_.n_gas();
@@ -84,7 +92,11 @@ void Simulation::write_statistics() {
     sums[5] += m;
     // W = 1/2 sum m phi, each phi from the particle's last force computation (exact at full
     // sync points, where every particle was just evaluated).
-    if (settings_.self_gravity) sums[6] += 0.5 * m * particles_.potential[i];
+    if (settings_.self_gravity) sums[6] += 0.5 * m * phi[i];
+    if (settings_.external.active()) {  // the static field at the current position
+      Vec3 unused{0, 0, 0};
+      sums[6] += m * settings_.external.add(particles_.pos[i], unused);
+    }
   }
   double totals[7];
   for (int k = 0; k < 7; ++k) totals[k] = comm_.ordered_sum(sums[k]);

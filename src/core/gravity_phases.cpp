@@ -21,11 +21,25 @@ double Simulation::total_acceleration(std::size_t i) const {
 }
 
 void Simulation::compute_gravity(bool first) {
-  if (!settings_.self_gravity) return;
+  if (!settings_.gravity_on()) return;
   log::ScopedTimer t(timers_, kGravity);
   std::vector<std::size_t> active;
   for (std::size_t i = 0; i < particles_.size(); ++i)
     if (is_active(i)) active.push_back(i);
+  if (settings_.self_gravity)
+    compute_self_gravity(active, first);
+  else
+    for (std::size_t i : active) {
+      particles_.acc_grav[i] = {0, 0, 0};
+      particles_.potential[i] = 0;
+    }
+  // The static external field adds to the acceleration; its potential energy is taken from
+  // the current positions in the statistics, so `potential` keeps the self-gravity part.
+  if (settings_.external.active())
+    for (std::size_t i : active) settings_.external.add(particles_.pos[i], particles_.acc_grav[i]);
+}
+
+void Simulation::compute_self_gravity(const std::vector<std::size_t>& active, bool first) {
   std::vector<double> h_soft(particles_.size()), a_old(particles_.size(), 0.0);
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     h_soft[i] = gravity::kSplineSupportPerEps * softening_of(i);
@@ -40,10 +54,23 @@ void Simulation::compute_gravity(bool first) {
     geo.opening = gravity::Opening::Geometric;
     gravity::compute_tree_gravity(comm_, particles_, h_soft, a_old, active, geo);
     if (s.opening == gravity::Opening::Geometric) return;
-    for (std::size_t i : active) a_old[i] = total_acceleration(i);
+    // |a_old| of the repeat includes the external field, as every later one does.
+    for (std::size_t i : active) {
+      Vec3 a = particles_.acc_grav[i];
+      if (settings_.external.active()) settings_.external.add(particles_.pos[i], a);
+      if (i < particles_.n_gas())
+        for (int d = 0; d < 3; ++d) a[d] += particles_.acc_hydro[i][d];
+      a_old[i] = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    }
   }
   const gravity::GravityStats st =
       gravity::compute_tree_gravity(comm_, particles_, h_soft, a_old, active, s);
+  grav_totals_.targets += st.targets;
+  grav_totals_.node_terms += st.node_terms;
+  grav_totals_.particle_terms += st.particle_terms;
+  grav_totals_.exported += st.exported;
+  grav_totals_.build_seconds += st.build_seconds;
+  grav_totals_.walk_seconds += st.walk_seconds;
   if (first && st.targets > 0)
     log::info("GRAVITY: tree with " + std::string(s.quadrupole ? "quadrupoles" : "monopoles") +
               ", " +
@@ -56,8 +83,44 @@ void Simulation::compute_gravity(bool first) {
               " particles per particle");
 }
 
+std::vector<double> Simulation::current_potential() {
+  log::ScopedTimer t(timers_, kGravity);
+  // A walk for every particle at the current (drifted) positions; the accelerations and
+  // potentials of the integration are kept as they are.
+  const std::vector<Vec3> acc = particles_.acc_grav;
+  const std::vector<double> pot = particles_.potential;
+  std::vector<std::size_t> all(particles_.size());
+  std::vector<double> h_soft(particles_.size()), a_old(particles_.size());
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    all[i] = i;
+    h_soft[i] = gravity::kSplineSupportPerEps * softening_of(i);
+    a_old[i] = total_acceleration(i);
+  }
+  gravity::TreeSettings s = settings_.gravity;
+  s.G = settings_.units.gravity_internal;
+  gravity::compute_tree_gravity(comm_, particles_, h_soft, a_old, all, s);
+  std::vector<double> now = particles_.potential;
+  particles_.acc_grav = acc;
+  particles_.potential = pot;
+  return now;
+}
+
+void Simulation::report_gravity() const {
+  if (!settings_.self_gravity || grav_totals_.targets == 0) return;
+  // Core-seconds over all ranks per particle force (the benchmark's figure, scripts/).
+  const double core_s = comm_.sum(grav_totals_.build_seconds + grav_totals_.walk_seconds);
+  const double n = double(grav_totals_.targets);
+  log::info("GRAVITY totals: " + std::to_string(grav_totals_.targets) + " particle forces, " +
+            log::format_g(grav_totals_.node_terms / n, 5) + " nodes and " +
+            log::format_g(grav_totals_.particle_terms / n, 5) + " particles per force, " +
+            log::format_g(1e6 * core_s / n, 5) + " us per particle per force (tree build " +
+            log::format_g(1e6 * comm_.sum(grav_totals_.build_seconds) / n, 4) + ", walk " +
+            log::format_g(1e6 * comm_.sum(grav_totals_.walk_seconds) / n, 4) +
+            "; core-us over all ranks), " + std::to_string(grav_totals_.exported) + " exports");
+}
+
 void Simulation::kick() {
-  if (!settings_.self_gravity) return;
+  if (!settings_.gravity_on()) return;
   log::ScopedTimer t(timers_, kGravity);
   // Each active particle pays its acceleration over its own interval (the pair weight of a
   // particle with itself): the arrears of its last step and the first half of the new one, of

@@ -12,11 +12,12 @@ void Simulation::begin_run() {
   update_domain();  // Peano-Hilbert decomposition, balanced by cost
   start_segment(settings_.time_begin);
   compute_density();  // h, rho, Omega, div v, curl v for all gas; entropic function from u
-  // The snapshot at TimeBegin holds Density and SmoothingLength of the first density loop.
+  compute_gravity(true);  // geometric, then repeated with the relative criterion
+  // The snapshot at TimeBegin holds Density and SmoothingLength of the first density loop,
+  // and the potential and acceleration of the first force computation.
   if (schedule_->time_of(0) == settings_.time_begin || settings_.time_max == settings_.time_begin)
     write_snapshot();
   if (settings_.time_max == settings_.time_begin) return;
-  compute_gravity(true);   // geometric, then repeated with the relative criterion
   assign_time_steps();     // CFL, gravity, MaxSizeTimestep, neighbour bin rule
   compute_hydro_forces();  // first half-kicks (pair weights of numerics.md 5.4)
   kick();                  // the first half-kick of gravity
@@ -48,6 +49,7 @@ void Simulation::run() {
   if (stop_requested_ && current_time() < settings_.time_max) {  // TimeLimitCPU, synchronised
     if (last_snapshot_time_ != current_time()) write_snapshot();
     scheme_.report_run();
+    report_gravity();
     log::info("END: stopped by TimeLimitCPU at time " + log::format_g(current_time(), 10) +
               " after " + std::to_string(step_) +
               " steps, before TimeMax = " + log::format_g(settings_.time_max, 10) +
@@ -57,6 +59,7 @@ void Simulation::run() {
   }
   close_segment();  // the snapshot at TimeMax
   scheme_.report_run();
+  report_gravity();
   log::info("END: reached TimeMax = " + std::to_string(settings_.time_max) + " after " +
             std::to_string(step_) + " steps");
 }

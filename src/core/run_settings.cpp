@@ -51,6 +51,21 @@ RunSettings read_run_settings(const params::ParameterSet& p) {
   s.units = UnitSystem::from(p.get_double("UnitLength_in_cm"), p.get_double("UnitMass_in_g"),
                              p.get_double("UnitVelocity_in_cm_per_s"),
                              p.get_double("GravityConstantInternal"));
+  if (p.has_value("ExternalAcceleration")) {
+    const std::vector<double> g = p.get_doubles("ExternalAcceleration");
+    s.external.constant = true;
+    s.external.g = {g[0], g[1], g[2]};
+  }
+  s.external.kind = static_cast<gravity::ExternalPotential>(p.get_int("ExternalPotentialType"));
+  if (p.has_value("ExternalPotentialCentre")) {
+    const std::vector<double> c = p.get_doubles("ExternalPotentialCentre");
+    s.external.centre = {c[0], c[1], c[2]};
+  }
+  s.external.G = s.units.gravity_internal;
+  s.external.mass = p.get_double("ExternalPotentialMass");
+  s.external.scale_radius = p.get_double("ExternalPotentialScaleRadius");
+  s.external.concentration = p.get_double("ExternalPotentialConcentration");
+  s.external.softening = p.get_double("ExternalPotentialSoftening");
   s.omega0 = p.get_double("Omega0");
   s.omega_lambda = p.get_double("OmegaLambda");
   s.omega_baryon = p.get_double("OmegaBaryon");

@@ -181,6 +181,8 @@ void Simulation::write_snapshot() {
   spec.hubble_param = settings_.hubble_param;
   spec.parameters = parameter_attributes(params_);
   spec.config = io::build_config_attributes();
+  if (params_.get_bool("OutputPotential")) spec.optional_fields.push_back("Potential");
+  if (params_.get_bool("OutputAcceleration")) spec.optional_fields.push_back("Acceleration");
   io::write_snapshot(comm_, spec, particles_);
   log::info("SNAPSHOT: wrote " + io::snapshot_path(spec, 0) + " at time " +
             std::to_string(spec.time));

@@ -97,7 +97,7 @@ void Simulation::drift_to(IntTime ti) {
         eos.pressure<Scheme::kThermal>(particles_.rho[i], particles_.thermal_pred[i]);
     particles_.sound_speed[i] = eos.sound_speed(particles_.rho[i], particles_.pressure[i]);
   }
-  if (settings_.self_gravity)  // collisionless particles: predicted from their last |a|
+  if (settings_.gravity_on())  // collisionless particles: predicted from their last |a|
     for (std::size_t i = particles_.n_gas(); i < particles_.size(); ++i)
       for (int d = 0; d < 3; ++d) particles_.vel_pred[i][d] += particles_.acc_grav[i][d] * dt;
   ti_current_ = ti;
@@ -189,7 +189,7 @@ void Simulation::assign_time_steps() {
         criterion = cfl.criterion;
       }
     }
-    if (settings_.self_gravity) {
+    if (settings_.gravity_on()) {
       // dt = sqrt(2 eta eps / |a|), eps Plummer-equivalent; gas: min(eps, H / 2) (numerics.md
       // 5.1), |a| the total acceleration.
       double eps = softening_of(i);

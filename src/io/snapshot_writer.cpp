@@ -1,19 +1,17 @@
 // Snapshot writer: GADGET profile of formats.md 1.9, serial HDF5 coordinated across ranks.
 #include "gadfly/io/snapshot_writer.hpp"
 
-#include <cstdlib>
-
-#include "gadfly/base/config_info.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <limits>
 
-#include "gadfly/build_config.hpp"
+#include "gadfly/base/config_info.hpp"
 #include "gadfly/base/error.hpp"
+#include "gadfly/build_config.hpp"
 #include "gadfly/io/hdf5_helpers.hpp"
 #include "gadfly/particles/field_registry.hpp"
 
@@ -79,8 +77,11 @@ Plan make_plan(const mpi::Communicator& comm, const particles::ParticleStore& p,
   return plan;
 }
 
-bool writes_field(const particles::FieldInfo& f, int type) {
-  return f.in_snapshot && (!f.gas_only || type == 0);
+bool writes_field(const particles::FieldInfo& f, int type, const SnapshotSpec& spec) {
+  const bool asked = f.in_snapshot ||
+                     std::find(spec.optional_fields.begin(), spec.optional_fields.end(), f.name) !=
+                         spec.optional_fields.end();
+  return asked && (!f.gas_only || type == 0);
 }
 
 // ---- file creation: header, groups, full-size datasets, /Parameters, /Config --------------
@@ -177,8 +178,8 @@ void write_parameters(hid_t file, const SnapshotSpec& spec, const HeaderValues& 
   // yt merges /Parameters over the header and needs a scalar BoxSize (GADGET-4 writes one):
   // the largest side there, the three sides of a non-cubic box in BoxSizeSides.
   attrs.push_back(Attribute{"BoxSize", spec.box.any_periodic() ? spec.box.max_side() : 0.0});
-  attrs.push_back(Attribute{"BoxSizeSides",
-                            std::vector<double>{spec.box.len[0], spec.box.len[1], spec.box.len[2]}});
+  attrs.push_back(Attribute{
+      "BoxSizeSides", std::vector<double>{spec.box.len[0], spec.box.len[1], spec.box.len[2]}});
   if (hv.time_gyr) {
     attrs.erase(std::remove_if(attrs.begin(), attrs.end(),
                                [](const Attribute& a) { return a.name == "Time_GYR"; }),
@@ -234,7 +235,7 @@ void create_snapshot_file(const std::string& tmp, const SnapshotSpec& spec, cons
     if (hv.this_file[t] == 0) continue;  // GADGET: groups only for types present in this file
     h5::H5Handle g = h5::create_group(file.get(), "PartType" + std::to_string(t));
     for (const particles::FieldInfo& f : particles::field_registry()) {
-      if (!writes_field(f, t)) continue;
+      if (!writes_field(f, t, spec)) continue;
       const particles::ColumnView col = f.column(p);
       h5::H5Handle d = h5::create_dataset(g.get(), f.name, h5::file_type(col.element),
                                           hv.this_file[t], col.components);
@@ -248,7 +249,8 @@ void create_snapshot_file(const std::string& tmp, const SnapshotSpec& spec, cons
 
 // ---- rows of this rank into file k --------------------------------------------------------
 
-void write_rows_of_rank(const std::string& tmp, const Plan& plan, int rank, int k,
+void write_rows_of_rank(const std::string& tmp, const SnapshotSpec& spec, const Plan& plan,
+                        int rank, int k,
                         const std::array<std::vector<std::size_t>, kNumTypes>& local_index,
                         particles::ParticleStore& p) {
   h5::H5Handle file = h5::open_file(tmp, true);
@@ -260,7 +262,7 @@ void write_rows_of_rank(const std::string& tmp, const Plan& plan, int rank, int 
     const std::uint64_t local0 = a - plan.rank_begin[rank][t];
     h5::H5Handle g = h5::open_group(file.get(), "PartType" + std::to_string(t));
     for (const particles::FieldInfo& f : particles::field_registry()) {
-      if (!writes_field(f, t)) continue;
+      if (!writes_field(f, t, spec)) continue;
       const particles::ColumnView col = f.column(p);
       const std::size_t row_bytes = h5::element_size(col.element) * col.components;
       const std::uint64_t chunk = std::max<std::uint64_t>(1, kStageBytes / row_bytes);
@@ -421,7 +423,7 @@ void write_snapshot(const mpi::Communicator& comm, const SnapshotSpec& spec,
         for (int k = group; k < spec.num_files; k += groups) {
           if (turn >= contributors[k].size() || contributors[k][turn] != me) continue;
           if (spec.before_write_rows) spec.before_write_rows(k);
-          write_rows_of_rank(snapshot_temp_path(spec, k), plan, me, k, local_index, p);
+          write_rows_of_rank(snapshot_temp_path(spec, k), spec, plan, me, k, local_index, p);
         }
       });
       agree(err, true);

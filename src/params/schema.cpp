@@ -180,6 +180,17 @@ std::vector<KeySpec> build_schema() {
           .doc("ranks reading or writing files at the same time (0 = all)"),
 
       // Output
+      flag("OutputPotential", S::Output)
+          .def(0)
+          .restart_ok()
+          .doc("1 = write the gravitational potential of every particle (dataset Potential; "
+               "GADGET-4's OUTPUTPOTENTIAL as a parameter; needs SelfGravityOn 1)"),
+      flag("OutputAcceleration", S::Output)
+          .def(0)
+          .restart_ok()
+          .doc("1 = write the gravitational acceleration of every particle (dataset "
+               "Acceleration; GADGET-4's OUTPUTACCELERATION as a parameter; needs "
+               "SelfGravityOn 1)"),
       flag("OutputListOn", S::Output)
           .def(0)
           .restart_ok()
@@ -443,6 +454,38 @@ std::vector<KeySpec> build_schema() {
           .one_of({0, 1, 2, 3, 4, 5})
           .doc("softening class of particle type 5 (GADGET-4; default: class 5)"),
 
+      // External fields (scene options; numerics.md 8.7, 8.9)
+      reals("ExternalAcceleration", S::Gravity)
+          .optional()
+          .counts({3})
+          .doc("constant external acceleration (three components), e.g. 0 -0.5 0 for "
+               "Rayleigh-Taylor; unset = none"),
+      integer("ExternalPotentialType", S::Gravity)
+          .def(0)
+          .one_of({0, 1, 2, 3})
+          .doc("static external potential: 0 none, 1 point mass (Plummer-softened), 2 Hernquist "
+               "(1990), 3 NFW"),
+      reals("ExternalPotentialCentre", S::Gravity)
+          .optional()
+          .counts({3})
+          .doc("centre of the external potential (unset = the origin)"),
+      real("ExternalPotentialMass", S::Gravity)
+          .def(0)
+          .ge(0)
+          .doc("mass of the external potential: the point mass, Hernquist M, or NFW M_200"),
+      real("ExternalPotentialScaleRadius", S::Gravity)
+          .def(0)
+          .ge(0)
+          .doc("Hernquist scale radius a or NFW r_s = r_200 / c"),
+      real("ExternalPotentialConcentration", S::Gravity)
+          .def(0)
+          .ge(0)
+          .doc("NFW concentration c = r_200 / r_s"),
+      real("ExternalPotentialSoftening", S::Gravity)
+          .def(0)
+          .ge(0)
+          .doc("Plummer softening of the external point mass"),
+
       // Cosmology
       flag("ComovingIntegrationOn", S::Cosmology)
           .def(0)
@@ -653,6 +696,47 @@ void cross_check(const ParameterSetBuilder& set, const std::string& file,
                        ": key 'OutputListOn' is 1 but OutputListFilename is not given: expected "
                        "the name of a file with one output time per line");
     }
+  }
+
+  // Potential and acceleration exist only where gravity acts.
+  const bool gravity = (v.has("SelfGravityOn") && v.i("SelfGravityOn") == 1) ||
+                       v.has("ExternalAcceleration") ||
+                       (v.has("ExternalPotentialType") && v.i("ExternalPotentialType") != 0);
+  for (const char* key : {"OutputPotential", "OutputAcceleration"})
+    if (v.has(key) && v.i(key) == 1 && !gravity)
+      errors.push_back(where(file, v.line(key)) + ": key '" + key +
+                       "' is 1 but nothing gravitates: expected SelfGravityOn 1 or an external "
+                       "field");
+
+  // Each external potential takes the keys it uses, with positive values, and no others.
+  if (v.has("ExternalPotentialType")) {
+    const long long type = v.i("ExternalPotentialType");
+    static const char* const kNames[] = {"none", "point mass", "Hernquist", "NFW"};
+    struct Use {
+      const char* key;
+      bool needed;  // required > 0 for this type (else: must not be given)
+    };
+    const Use uses[] = {{"ExternalPotentialMass", type >= 1},
+                        {"ExternalPotentialScaleRadius", type == 2 || type == 3},
+                        {"ExternalPotentialConcentration", type == 3},
+                        {"ExternalPotentialSoftening", false}};
+    for (const Use& u : uses) {
+      if (!v.has(u.key)) continue;
+      const bool given = v.line(u.key) > 0 && v.d(u.key) != 0;  // 0 is the default: inert
+      if (u.needed && !(v.d(u.key) > 0))
+        errors.push_back(where(file, v.line("ExternalPotentialType")) + ": ExternalPotentialType " +
+                         std::to_string(type) + " (" + kNames[type] + ") needs " + u.key + " > 0");
+      else if (!u.needed && given &&
+               !(type == 1 && std::string(u.key) == "ExternalPotentialSoftening"))
+        errors.push_back(where(file, v.line(u.key)) + ": key '" + u.key +
+                         "' acts on nothing "
+                         "with ExternalPotentialType " +
+                         std::to_string(type) + " (" + kNames[type] + "): remove the line");
+    }
+    if (type == 0 && v.line("ExternalPotentialCentre") > 0)
+      errors.push_back(where(file, v.line("ExternalPotentialCentre")) +
+                       ": key 'ExternalPotentialCentre' acts on nothing with "
+                       "ExternalPotentialType 0: remove the line");
   }
 
   if (v.has("MinSizeTimestep") && v.has("MaxSizeTimestep") &&

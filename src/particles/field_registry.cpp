@@ -7,11 +7,16 @@ namespace {
 
 template <class T>
 constexpr ElementType element_of() {
-  if constexpr (std::is_same_v<T, double>) return ElementType::Float64;
-  else if constexpr (std::is_same_v<T, float>) return ElementType::Float32;
-  else if constexpr (std::is_same_v<T, std::uint64_t>) return ElementType::UInt64;
-  else if constexpr (std::is_same_v<T, std::int8_t>) return ElementType::Int8;
-  else static_assert(sizeof(T) == 0, "unsupported column element");
+  if constexpr (std::is_same_v<T, double>)
+    return ElementType::Float64;
+  else if constexpr (std::is_same_v<T, float>)
+    return ElementType::Float32;
+  else if constexpr (std::is_same_v<T, std::uint64_t>)
+    return ElementType::UInt64;
+  else if constexpr (std::is_same_v<T, std::int8_t>)
+    return ElementType::Int8;
+  else
+    static_assert(sizeof(T) == 0, "unsupported column element");
 }
 
 template <class T>
@@ -44,16 +49,15 @@ std::vector<FieldInfo> make_registry() {
   add("Velocities", "Velocity (GADGET convention u = v_pec / sqrt(a) in comoving runs)", false,
       true, true, true, {0, 0, 1, 0.5, 0}, &ParticleStore::vel);
   add("ParticleIDs", "Unique particle ID", false, true, true, true, {}, &ParticleStore::id);
-  add("Masses", "Particle mass", false, true, false, true, {0, 1, 0, 0, -1},
-      &ParticleStore::mass);
+  add("Masses", "Particle mass", false, true, false, true, {0, 1, 0, 0, -1}, &ParticleStore::mass);
   add("InternalEnergy", "Specific internal energy (physical)", true, true, true, true,
       {0, 0, 2, 0, 0}, &ParticleStore::u);
   add("SmoothingLength", "Kernel support radius H (comoving)", true, true, false, true,
       {1, 0, 0, 1, -1}, &ParticleStore::hsml);
   add("Density", "Comoving kernel density estimate", true, false, false, true, {-3, 1, 0, -3, 2},
       &ParticleStore::rho);
-  add("VelocityDivergence", "Kernel estimate of div v", true, false, false, true,
-      {-1, 0, 1, 0, 1}, &ParticleStore::div_v);
+  add("VelocityDivergence", "Kernel estimate of div v", true, false, false, true, {-1, 0, 1, 0, 1},
+      &ParticleStore::div_v);
   add("VelocityCurl", "Kernel estimate of curl v", true, false, false, true, {-1, 0, 1, 0, 1},
       &ParticleStore::curl_v);
   add("NumberOfNeighbours", "Effective neighbour number N_i = V_D H^D sum_j W_ij", true, false,
@@ -64,6 +68,13 @@ std::vector<FieldInfo> make_registry() {
       &ParticleStore::alpha);
   add("HydroAcceleration", "Hydrodynamic acceleration of the last force evaluation", true, false,
       false, true, {-1, 0, 2, 0, 1}, &ParticleStore::acc_hydro);
+  // Optional (OutputPotential, OutputAcceleration; GADGET-4's dataset names). Acceleration is
+  // the gravitational part (GADGET-4 writes the total): with HydroAcceleration, both parts can
+  // be checked from outside.
+  add("Potential", "Gravitational potential of the last force evaluation (no self term)", false,
+      false, false, false, {0, 0, 2, 0, 0}, &ParticleStore::potential);
+  add("Acceleration", "Gravitational acceleration of the last force evaluation", false, false,
+      false, false, {-1, 0, 2, 0, 1}, &ParticleStore::acc_grav);
   return r;
 }
 

@@ -111,6 +111,29 @@ endforeach()
 # 3. Ballistic drift in a periodic 2 x 1 x 0.5 box, on 1 and 3 ranks (one driver).
 gadfly_regression(NAME regression.ballistic_drift SCRIPT ballistic_drift.py NP 3)
 gadfly_regression(NAME regression.gravity.plummer SCRIPT plummer_gravity.py NP 2 TIMEOUT 900)
+foreach(np 1 2)
+  gadfly_regression(NAME regression.gravity.free_fall.dm.np${np} SCRIPT free_fall.py NP ${np}
+                    TIMEOUT 900 ARGS --case dm --np ${np})
+endforeach()
+# Gas: the adiabatic compression (u within 10 %) and, for SPH, the 0.9 t_ff radii are missed
+# today (spurious heating of the cold converging flow): known failures on the run's summary.
+foreach(scheme sph mfm)
+  set(exe $<TARGET_FILE:gadfly>)
+  if(scheme STREQUAL "mfm")
+    set(exe ${CMAKE_SOURCE_DIR}/build/mfm/gadfly)
+  endif()
+  set(summary ${CMAKE_CURRENT_BINARY_DIR}/free_fall_${scheme}.json)
+  gadfly_regression(NAME regression.gravity.free_fall.${scheme} SCRIPT free_fall.py NP 2
+                    TIMEOUT 900 EXE ${exe} ARGS --case ${scheme} --np 2 --summary ${summary}
+                    FIXTURES_SETUP free_fall_${scheme})
+  gadfly_summary_check(NAME regression.gravity.free_fall.${scheme}.adiabatic SUMMARIES ${summary}
+                       ASSERTS "u_ratio_dev<=0.1" "radius_dev_09<=1"
+                       LABELS "regression;known-failure" FIXTURES free_fall_${scheme})
+endforeach()
+gadfly_regression(NAME regression.gravity.external.orbits SCRIPT gravity_external.py
+                  ARGS --case orbits)
+gadfly_regression(NAME regression.gravity.external.uniform_mfm SCRIPT gravity_external.py NP 2
+                  EXE ${CMAKE_SOURCE_DIR}/build/mfm/gadfly ARGS --case uniform_mfm)
 
 # 4. TimeMax = TimeBegin with gas: exactly one snapshot, exit 0 (2 ranks).
 gadfly_regression(NAME regression.single_snapshot SCRIPT single_snapshot.py NP 2 ARGS --np 2)

@@ -15,7 +15,12 @@ Asserted (issue 11 targets):
 * the total energy K + W of energy.txt (W = 1/2 sum m phi from the tree) conserved to 1e-3
   over the run (individual steps conserve it only to integration accuracy, numerics.md 6.4);
 * the initial virial ratio 2K/|W| within 3 % of 1 (the ICs are in equilibrium; 3 % allows for
-  the sampling noise of K and the softening's change of W).
+  the sampling noise of K and the softening's change of W);
+* OutputPotential 1 and OutputAcceleration 1 write the datasets Potential and Acceleration; at
+  t = 0 they match a direct summation (scripts/gadfly_py/gravity.py, independent of the tree)
+  at every 10th particle: 99th percentile of the relative acceleration error <= 3.2e-3 (the
+  issue's target for ErrTolForceAcc 0.0025), potential within 1e-3 (monopole + quadrupole
+  errors of the potential are smaller than those of the force).
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ from gadfly_testlib import Checker, Runner, common_parser, fresh_dir, setup_path
 N_PART = 10000
 T_END = 10.0
 FRACTIONS = [0.1, 0.5, 0.9]
+EPS = 0.01  # SofteningComovingClass1
 
 
 def radii(path: str) -> np.ndarray:
@@ -37,6 +43,27 @@ def radii(path: str) -> np.ndarray:
     with h5py.File(path, "r") as f:
         g = f["PartType1"]
         return lagrangian_radii(g["Coordinates"][:], g["Masses"][:], FRACTIONS)
+
+
+def check_forces(c: Checker, path: str, tag: str) -> None:
+    from gadfly_py.gravity import direct_accelerations, direct_potential
+    with h5py.File(path, "r") as f:
+        g = f["PartType1"]
+        if not c.check("Potential" in g and "Acceleration" in g,
+                       f"{tag}: snapshot 000 has Potential and Acceleration"):
+            return
+        order = np.argsort(g["ParticleIDs"][:])
+        x, m = g["Coordinates"][:][order], g["Masses"][:][order]
+        acc, pot = g["Acceleration"][:][order], g["Potential"][:][order]
+    tg = np.arange(0, len(x), 10)
+    a_ref = direct_accelerations(x, m, EPS, targets=tg)
+    p_ref = direct_potential(x, m, EPS, targets=tg)
+    err = np.linalg.norm(acc[tg] - a_ref, axis=1) / np.linalg.norm(a_ref, axis=1)
+    p99, med = float(np.percentile(err, 99)), float(np.median(err))
+    c.check(p99 <= 3.2e-3, f"{tag}: Acceleration vs direct sum: 99 % {p99:.2e} <= 3.2e-3 "
+                           f"(median {med:.2e})")
+    perr = float(np.max(np.abs(pot[tg] - p_ref) / np.abs(p_ref)))
+    c.check(perr <= 1e-3, f"{tag}: Potential vs direct sum: max rel {perr:.2e} <= 1e-3")
 
 
 def main() -> None:
@@ -57,8 +84,8 @@ def main() -> None:
             "InitCondFile": ic, "OutputDir": out, "TimeBegin": 0.0, "TimeMax": T_END,
             "TimeBetSnapshot": T_END, "TimeOfFirstSnapshot": 0.0, "TimeBetStatistics": 0.5,
             "SelfGravityOn": 1, "GravityConstantInternal": 1.0,
-            "SofteningComovingClass1": 0.01, "ErrTolIntAccuracy": 0.0025,
-            "MaxSizeTimestep": 0.05})
+            "SofteningComovingClass1": EPS, "ErrTolIntAccuracy": 0.0025,
+            "MaxSizeTimestep": 0.05, "OutputPotential": 1, "OutputAcceleration": 1})
         r = runner.run_ok(n, [param], work, log=os.path.join(work, f"np{n}", "gadfly.log"),
                           timeout=600)
         c.check("GRAVITY: tree with quadrupoles" in r.stdout, f"np{n}: GRAVITY line")
@@ -66,6 +93,7 @@ def main() -> None:
         if not (os.path.isfile(s0) and os.path.isfile(s1)):
             c.check(False, f"np{n}: snapshots 000 and 001 exist")
             continue
+        check_forces(c, s0, f"np{n}")
         r0, r1 = radii(s0), radii(s1)
         for f, a, b in zip(FRACTIONS, r0, r1):
             c.check(abs(b / a - 1) <= 0.02,

@@ -305,6 +305,26 @@ TEST(ParamsParse, UnimplementedPhysicsRefusedWithClearMessage) {
   EXPECT_TRUE(parse(kMinimal + "SelfGravityOn 0\nComovingIntegrationOn 0\n").ok());
 }
 
+TEST(ParamsParse, GravityOutputsNeedGravity) {
+  EXPECT_EQ(only_error(parse(kMinimal + "OutputPotential 1\n")),
+            "run.param:5: key 'OutputPotential' is 1 but nothing gravitates: expected "
+            "SelfGravityOn 1 or an external field");
+  EXPECT_TRUE(parse(kMinimal + "OutputPotential 1\nExternalAcceleration 0 -1 0\n").ok());
+  // An external potential takes its own keys, positive, and no others.
+  EXPECT_EQ(only_error(parse(kMinimal + "ExternalPotentialType 3\nExternalPotentialMass 1\n"
+                                        "ExternalPotentialScaleRadius 0.1\n")),
+            "run.param:5: ExternalPotentialType 3 (NFW) needs ExternalPotentialConcentration > 0");
+  EXPECT_EQ(only_error(parse(kMinimal + "ExternalPotentialType 1\nExternalPotentialMass 1\n"
+                                        "ExternalPotentialConcentration 5\n")),
+            "run.param:7: key 'ExternalPotentialConcentration' acts on nothing with "
+            "ExternalPotentialType 1 (point mass): remove the line");
+  EXPECT_TRUE(parse(kMinimal + "ExternalPotentialType 1\nExternalPotentialMass 1\n"
+                               "ExternalPotentialSoftening 0.1\n")
+                  .ok());
+  if (gadfly::kDim == 3)
+    EXPECT_TRUE(parse(kMinimal + "OutputAcceleration 1\nSelfGravityOn 1\n").ok());
+}
+
 TEST(ParamsParse, KeysNotImplementedYetRefusedByName) {
   // GADGET-4 keys whose module does not exist yet: refused, never accepted and ignored.
   EXPECT_EQ(only_error(parse(kMinimal + "SofteningMaxPhysClass1 0.5\n")),

@@ -106,8 +106,9 @@ TEST(ParamsUsedValues, FormatIsAlignedAndMarksDefaults) {
     const std::string key = line.substr(0, key_end);
     EXPECT_EQ(line.find("% default") != std::string::npos, !p.is_set(key)) << line;
   }
-  // All keys but the unset BoxSize and the empty OutputListFilename are "Key value" lines.
-  EXPECT_EQ(key_lines, static_cast<int>(gp::schema().size()) - 2);
+  // All keys but the unset BoxSize, ExternalAcceleration, ExternalPotentialCentre and the empty
+  // OutputListFilename are "Key value" lines.
+  EXPECT_EQ(key_lines, static_cast<int>(gp::schema().size()) - 4);
   EXPECT_NE(out.find("\nCourantFac "), std::string::npos);
   EXPECT_NE(out.find("% BoxSize "), std::string::npos);
   EXPECT_NE(out.find("(not set)"), std::string::npos);

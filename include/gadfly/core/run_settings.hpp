@@ -11,6 +11,7 @@
 
 #include "gadfly/base/types.hpp"
 #include "gadfly/base/units.hpp"
+#include "gadfly/gravity/external.hpp"
 #include "gadfly/gravity/gravity_tree.hpp"
 #include "gadfly/params/parameters.hpp"
 
@@ -34,6 +35,9 @@ struct RunSettings {
   gravity::TreeSettings gravity;  ///< opening criterion (G is set from the units at start)
   double grav_eta = 0.025;        ///< ErrTolIntAccuracy
   std::array<double, kNumTypes> softening{};  ///< Plummer-equivalent eps of each type
+  gravity::ExternalField external;            ///< static external field (scene option)
+  /// Whether anything gravitates (self-gravity or an external field).
+  bool gravity_on() const { return self_gravity || external.active(); }
   double domain_imbalance_tolerance = 1.1;
   double top_node_factor = 32;        ///< TopNodeFactor
   double domain_count_slack = 0.1;    ///< DomainCountSlack

@@ -15,6 +15,7 @@
 #include "gadfly/base/box.hpp"
 #include "gadfly/core/run_settings.hpp"
 #include "gadfly/domain/decomposition.hpp"
+#include "gadfly/gravity/gravity_tree.hpp"
 #include "gadfly/hydro/scheme.hpp"
 #include "gadfly/io/output_schedule.hpp"
 #include "gadfly/log/log_files.hpp"
@@ -52,7 +53,11 @@ class Simulation {
   void assign_time_steps();
   void compute_hydro_forces();
   void compute_gravity(bool first);
+  void compute_self_gravity(const std::vector<std::size_t>& active, bool first);
   void kick();
+  void report_gravity() const;
+  /// Self-gravity potential of every local particle at the current positions (a full walk).
+  std::vector<double> current_potential();
   void finish_step();
   void write_snapshot();
   void write_statistics();
@@ -95,7 +100,8 @@ class Simulation {
   params::ParameterSet params_;
   RunSettings settings_;
   DensitySettings density_settings_;
-  hydro::Scheme scheme_;  ///< the hydro scheme's hooks (hydro/scheme.hpp)
+  hydro::Scheme scheme_;               ///< the hydro scheme's hooks (hydro/scheme.hpp)
+  gravity::GravityStats grav_totals_;  ///< the run's tree-gravity work (report_gravity)
   bool overwrite_;
 
   Box box_;

@@ -52,6 +52,9 @@ struct SnapshotSpec {
   int flag_ic_info = 0;               ///< Header/Flag_IC_Info
   std::vector<Attribute> parameters;  ///< the used parameter values -> /Parameters
   std::vector<Attribute> config;      ///< build options -> /Config
+  /// Registry fields not written by default that this run asks for (OutputPotential,
+  /// OutputAcceleration: "Potential", "Acceleration").
+  std::vector<std::string> optional_fields;
   /// Test hook: called on each rank with the file index just before it writes its rows.
   std::function<void(int file)> before_write_rows;
 };
