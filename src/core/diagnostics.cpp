@@ -1,4 +1,5 @@
 // Diagnostics of Simulation: the progress line, info.txt, timebins.txt, cpu.txt, energy.txt.
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -79,28 +80,49 @@ void Simulation::write_statistics() {
     stale = stale || particles_.ti_begin[i] != ti_current_;
   const std::vector<double> phi =
       settings_.self_gravity && comm_.any(stale) ? current_potential() : particles_.potential;
-  double sums[7] = {0, 0, 0, 0, 0, 0, 0};  // e_kin, e_th, p_x, p_y, p_z, mass, e_pot
+  // Per type: kinetic, thermal, potential; then momentum and mass.
+  constexpr int kPerType = 3;
+  using Sums = std::array<double, kPerType * kNumTypes + 4>;
+  Sums sums{};
   for (std::size_t i = 0; i < particles_.size(); ++i) {
-    const bool gas = i < particles_.n_gas();
+    double* ty = &sums[kPerType * static_cast<std::size_t>(particles_.type[i])];
     const Vec3& v = particles_.vel_pred[i];
     const double m = particles_.mass[i];
-    sums[0] += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    if (gas)
-      sums[1] +=
+    ty[0] += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (i < particles_.n_gas())
+      ty[1] +=
           m * scheme_.eos().u_of<Scheme::kThermal>(particles_.rho[i], particles_.thermal_pred[i]);
-    for (int d = 0; d < 3; ++d) sums[2 + d] += m * particles_.vel[i][d];
-    sums[5] += m;
-    // W = 1/2 sum m phi, each phi from the particle's last force computation (exact at full
-    // sync points, where every particle was just evaluated).
-    if (settings_.self_gravity) sums[6] += 0.5 * m * phi[i];
+    // W = 1/2 sum m phi for self-gravity, sum m phi for the static external field.
+    if (settings_.self_gravity) ty[2] += 0.5 * m * phi[i];
     if (settings_.external.active()) {  // the static field at the current position
       Vec3 unused{0, 0, 0};
-      sums[6] += m * settings_.external.add(particles_.pos[i], unused);
+      ty[2] += m * settings_.external.add(particles_.pos[i], unused);
     }
+    for (int d = 0; d < 3; ++d) sums[kPerType * kNumTypes + d] += m * particles_.vel[i][d];
+    sums[kPerType * kNumTypes + 3] += m;
   }
-  double totals[7];
-  for (int k = 0; k < 7; ++k) totals[k] = comm_.ordered_sum(sums[k]);
-  logs_->energy(t, totals[0], totals[1], {totals[2], totals[3], totals[4]}, totals[5], totals[6]);
+  // Deterministic: every rank's sums added in rank order.
+  Sums totals{};
+  for (const Sums& r : comm_.allgather(sums))
+    for (std::size_t k = 0; k < totals.size(); ++k) totals[k] += r[k];
+  log::EnergyTotals e;
+  e.time = t;
+  for (int ty = 0; ty < kNumTypes; ++ty) {
+    e.kinetic[ty] = totals[kPerType * ty];
+    e.thermal[ty] = totals[kPerType * ty + 1];
+    e.potential[ty] = totals[kPerType * ty + 2];
+  }
+  e.momentum = {totals[kPerType * kNumTypes], totals[kPerType * kNumTypes + 1],
+                totals[kPerType * kNumTypes + 2]};
+  e.mass = totals[kPerType * kNumTypes + 3];
+  logs_->energy(e);
+  if (settings_.gravity_on()) {
+    double k = 0, u = 0, w = 0;
+    for (int ty = 0; ty < kNumTypes; ++ty)
+      k += e.kinetic[ty], u += e.thermal[ty], w += e.potential[ty];
+    log::info("ENERGY: t=" + log::format_g(t, 8) + " E=" + log::format_g(k + u + w, 10) + " K=" +
+              log::format_g(k, 8) + " U=" + log::format_g(u, 8) + " W=" + log::format_g(w, 8));
+  }
 }
 
 }  // namespace gadfly

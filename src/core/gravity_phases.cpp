@@ -127,7 +127,7 @@ void Simulation::kick() {
   // which the second part is prepaid (numerics.md 5.4 mode C, as the hydro pairs).
   const double half_tick = 0.5 * timeline_.tick_length();
   for (std::size_t i = 0; i < particles_.size(); ++i) {
-    if (!is_active(i)) continue;
+    if (!is_active(i) || is_frozen(i)) continue;
     const time::StepSchedule sched = time::schedule_of(particles_, i);
     const time::PairWeight w = time::pair_weight(sched, sched, ti_current_);
     const double wt = w.weight2 * half_tick, wp = w.prepaid2 * half_tick;

@@ -10,8 +10,9 @@ namespace gadfly {
 
 void Simulation::begin_run() {
   update_domain();  // Peano-Hilbert decomposition, balanced by cost
+  hold_frozen();    // frozen particles start at rest, whatever the ICs say
   start_segment(settings_.time_begin);
-  compute_density();  // h, rho, Omega, div v, curl v for all gas; entropic function from u
+  compute_density();      // h, rho, Omega, div v, curl v for all gas; entropic function from u
   compute_gravity(true);  // geometric, then repeated with the relative criterion
   // The snapshot at TimeBegin holds Density and SmoothingLength of the first density loop,
   // and the potential and acceleration of the first force computation.
@@ -21,6 +22,7 @@ void Simulation::begin_run() {
   assign_time_steps();     // CFL, gravity, MaxSizeTimestep, neighbour bin rule
   compute_hydro_forces();  // first half-kicks (pair weights of numerics.md 5.4)
   kick();                  // the first half-kick of gravity
+  hold_frozen();           // frozen particles keep zero velocity
   finish_step();
   log_step();
 }
@@ -39,6 +41,7 @@ void Simulation::run() {
     assign_time_steps();               // new steps of the active particles
     compute_hydro_forces();            // pair impulses (second and first half-kicks), wake-ups
     kick();                            // gravity's second and first half-kicks
+    hold_frozen();                     // frozen particles keep zero velocity
     finish_step();                     // close the step: synchronised state of the active
     log_step();                        // progress line, info.txt, cpu.txt, energy.txt
     check_run_limits();                // MaxMemSize, TimeLimitCPU
@@ -58,6 +61,9 @@ void Simulation::run() {
     return;
   }
   close_segment();  // the snapshot at TimeMax
+  if (settings_.any_frozen())
+    log::info("FROZEN: the frozen particles absorbed kinetic energy " +
+              log::format_g(frozen_work_, 10) + " in total");
   scheme_.report_run();
   report_gravity();
   log::info("END: reached TimeMax = " + std::to_string(settings_.time_max) + " after " +

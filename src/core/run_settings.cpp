@@ -66,6 +66,9 @@ RunSettings read_run_settings(const params::ParameterSet& p) {
   s.external.scale_radius = p.get_double("ExternalPotentialScaleRadius");
   s.external.concentration = p.get_double("ExternalPotentialConcentration");
   s.external.softening = p.get_double("ExternalPotentialSoftening");
+  s.frozen_type = static_cast<int>(p.get_int("FrozenParticleType"));
+  s.frozen_id_min = p.get_int("FrozenParticleIDMin");
+  s.frozen_id_max = p.get_int("FrozenParticleIDMax");
   s.omega0 = p.get_double("Omega0");
   s.omega_lambda = p.get_double("OmegaLambda");
   s.omega_baryon = p.get_double("OmegaBaryon");

@@ -44,6 +44,7 @@ void Simulation::close_segment() {
   assign_time_steps();
   compute_hydro_forces();
   kick();
+  hold_frozen();
   finish_step();
   // No progress line: this completes the sync point whose line was printed when it was reached
   // (the pairs paid their arrears then, and their first half-kicks now).
@@ -251,6 +252,22 @@ void Simulation::compute_hydro_forces() {
     particles_.wake_flag[j] = 0;
   }
   wake_ups_ = comm_.sum(woken);
+}
+
+void Simulation::hold_frozen() {
+  // Frozen particles keep zero velocity: what the forces of this sync point gave them is
+  // absorbed (a wall), and its kinetic energy is counted so that conservation checks can add it.
+  if (!settings_.any_frozen()) return;
+  double absorbed = 0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    if (!is_frozen(i)) continue;
+    const Vec3& v = particles_.vel[i];
+    absorbed += 0.5 * particles_.mass[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    particles_.vel[i] = particles_.vel_pred[i] = particles_.prepaid_vel[i] = {0, 0, 0};
+    particles_.acc_grav[i] = {0, 0, 0};
+    if (i < particles_.n_gas()) particles_.acc_hydro[i] = {0, 0, 0};
+  }
+  frozen_work_ += comm_.ordered_sum(absorbed);
 }
 
 void Simulation::finish_step() {

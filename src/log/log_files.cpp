@@ -24,7 +24,10 @@ LogFiles::LogFiles(const std::string& output_dir, bool is_root, const Timers& ti
   energy_ = open_log(output_dir, "energy.txt");
   timebins_ << "# per sync point: a header line, then per occupied bin: bin, particles, gas, "
                "dt of the bin, active ('X' = active, '<' = highest active)\n";
-  energy_ << "# time E_total E_kinetic E_thermal p_x p_y p_z mass E_potential\n";
+  energy_ << "# time E_total E_kinetic E_thermal p_x p_y p_z mass E_potential";
+  for (int t = 0; t < kNumTypes; ++t)
+    energy_ << " E_kinetic_" << t << " E_thermal_" << t << " E_potential_" << t;
+  energy_ << "\n";
   info_ << "# Sync-Point, Time, Redshift, Systemstep, Nsync-all, Nsync-hyd\n";
   cpu_ << "# Step, Time, CPUs, then per phase: name seconds-this-step seconds-total percent\n";
   domain_ << "# Step Time max/mean(count) max/mean(cost)\n";
@@ -93,13 +96,24 @@ void LogFiles::timebins(const StepInfo& s, const std::vector<long long>& all,
   flush_if_due();
 }
 
-void LogFiles::energy(double time, double e_kin, double e_thermal, const Vec3& p, double mass,
-                      double e_pot) {
+void LogFiles::energy(const EnergyTotals& e) {
   if (!root_) return;
-  char buf[384];
-  std::snprintf(buf, sizeof buf, "%.12g %.15e %.15e %.15e %.15e %.15e %.15e %.15e %.15e\n", time,
-                e_kin + e_thermal + e_pot, e_kin, e_thermal, p[0], p[1], p[2], mass, e_pot);
+  double kin = 0, th = 0, pot = 0;
+  for (int t = 0; t < kNumTypes; ++t) {
+    kin += e.kinetic[t];
+    th += e.thermal[t];
+    pot += e.potential[t];
+  }
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%.12g %.15e %.15e %.15e %.15e %.15e %.15e %.15e %.15e", e.time,
+                kin + th + pot, kin, th, e.momentum[0], e.momentum[1], e.momentum[2], e.mass, pot);
   energy_ << buf;
+  for (int t = 0; t < kNumTypes; ++t) {
+    std::snprintf(buf, sizeof buf, " %.15e %.15e %.15e", e.kinetic[t], e.thermal[t],
+                  e.potential[t]);
+    energy_ << buf;
+  }
+  energy_ << '\n';
   flush_if_due();
 }
 

@@ -486,6 +486,22 @@ std::vector<KeySpec> build_schema() {
           .ge(0)
           .doc("Plummer softening of the external point mass"),
 
+      // Frozen (boundary) particles
+      integer("FrozenParticleType", S::Gravity)
+          .def(-1)
+          .one_of({-1, 0, 1, 2, 3, 4, 5})
+          .doc("particles of this type are held fixed: they never move, keep zero velocity and "
+               "still act as neighbours and sources (-1 = none)"),
+      integer("FrozenParticleIDMin", S::Gravity)
+          .def(0)
+          .ge(0)
+          .doc("particles with FrozenParticleIDMin <= ID <= FrozenParticleIDMax are held fixed "
+               "(0 0 = none), e.g. the boundary layers of Rayleigh-Taylor"),
+      integer("FrozenParticleIDMax", S::Gravity)
+          .def(0)
+          .ge(0)
+          .doc("upper end (inclusive) of the frozen ID range"),
+
       // Cosmology
       flag("ComovingIntegrationOn", S::Cosmology)
           .def(0)
@@ -738,6 +754,12 @@ void cross_check(const ParameterSetBuilder& set, const std::string& file,
                        ": key 'ExternalPotentialCentre' acts on nothing with "
                        "ExternalPotentialType 0: remove the line");
   }
+
+  if (v.has("FrozenParticleIDMin") && v.has("FrozenParticleIDMax") &&
+      v.i("FrozenParticleIDMin") > v.i("FrozenParticleIDMax"))
+    errors.push_back(where(file, v.line("FrozenParticleIDMin")) +
+                     ": key 'FrozenParticleIDMin' is larger than FrozenParticleIDMax: expected "
+                     "an inclusive range first <= last");
 
   if (v.has("MinSizeTimestep") && v.has("MaxSizeTimestep") &&
       v.d("MinSizeTimestep") > v.d("MaxSizeTimestep")) {

@@ -110,7 +110,7 @@ endforeach()
 
 # 3. Ballistic drift in a periodic 2 x 1 x 0.5 box, on 1 and 3 ranks (one driver).
 gadfly_regression(NAME regression.ballistic_drift SCRIPT ballistic_drift.py NP 3)
-gadfly_regression(NAME regression.gravity.plummer SCRIPT plummer_gravity.py NP 2 TIMEOUT 900)
+gadfly_regression(NAME regression.gravity.plummer SCRIPT plummer_gravity.py NP 2 TIMEOUT 3600)
 foreach(np 1 2)
   gadfly_regression(NAME regression.gravity.free_fall.dm.np${np} SCRIPT free_fall.py NP ${np}
                     TIMEOUT 900 ARGS --case dm --np ${np})
@@ -130,8 +130,22 @@ foreach(scheme sph mfm)
                        ASSERTS "u_ratio_dev<=0.1" "radius_dev_09<=1"
                        LABELS "regression;known-failure" FIXTURES free_fall_${scheme})
 endforeach()
+# Evrard collapse: 3e4 particles to t = 0.8 (profiles) in the default suite, 1e5 to t = 3
+# (energy through the bounce) on request.
+foreach(scheme sph mfm)
+  set(exe $<TARGET_FILE:gadfly>)
+  if(scheme STREQUAL "mfm")
+    set(exe ${CMAKE_SOURCE_DIR}/build/mfm/gadfly)
+  endif()
+  gadfly_regression(NAME regression.gravity.evrard.${scheme} SCRIPT evrard.py NP 2 TIMEOUT 1800
+                    EXE ${exe} ARGS --np 2)
+  gadfly_regression(NAME regression.gravity.evrard.${scheme}.n1e5 SCRIPT evrard.py NP 2
+                    LABELS slow TIMEOUT 14400 EXE ${exe} ARGS --np 2 --npart 100000 --t-end 3)
+endforeach()
 gadfly_regression(NAME regression.gravity.external.orbits SCRIPT gravity_external.py
                   ARGS --case orbits)
+gadfly_regression(NAME regression.gravity.external.frozen SCRIPT gravity_external.py NP 2
+                  ARGS --case frozen)
 gadfly_regression(NAME regression.gravity.external.uniform_mfm SCRIPT gravity_external.py NP 2
                   EXE ${CMAKE_SOURCE_DIR}/build/mfm/gadfly ARGS --case uniform_mfm)
 

@@ -17,6 +17,11 @@ Cases (--case):
   stays within 1e-3 of its start (only the right force keeps the orbit circular; leapfrog with
   dt / T < 1e-3 keeps it within ~1e-5), and E_total of energy.txt (kinetic + the external
   potential energy) is conserved to 1e-4.
+* ``frozen``: 100 dark-matter (type 1) and 100 star (type 4) particles at rest in a constant
+  field g = (0, -1, 0), open box, to t = 1: with FrozenParticleIDMin 1 / FrozenParticleIDMax 50
+  the particles with IDs 1..50 keep their positions bit for bit and zero velocity, and every
+  other one is at x0 + g t^2 / 2 within 1e-12; with FrozenParticleType 1 all type-1 particles
+  stay and all type-4 particles fall.
 """
 
 from __future__ import annotations
@@ -115,14 +120,54 @@ def orbits(args, work: str, c: Checker) -> None:
                                             f"(E_potential(0) = {e[0, 8]:.4g} < 0)")
 
 
+def frozen(args, work: str, c: Checker) -> None:
+    from gadfly_ics import ICs, write_ics
+    from gadfly_ics.ictypes import collisionless_fields
+    rng = np.random.default_rng(4)
+    x1, x4 = rng.random((100, 3)), rng.random((100, 3))
+    ic = os.path.join(work, "frozen")
+    write_ics(ICs(dim=3, box=[0, 0, 0], particles={1: collisionless_fields(x1, 0.01),
+                                                   4: collisionless_fields(x4, 0.01)}), ic)
+    runner = Runner(args)
+    g = np.array([0.0, -1.0, 0.0])
+    for name, keys in (("ids", {"FrozenParticleIDMin": 1, "FrozenParticleIDMax": 50}),
+                       ("type", {"FrozenParticleType": 1})):
+        d = os.path.join(work, name)
+        os.makedirs(d)
+        out = os.path.join(d, "output")
+        param = write_params(os.path.join(d, "frozen.param"), {
+            "InitCondFile": ic, "OutputDir": out, "TimeBegin": 0.0, "TimeMax": 1.0,
+            "TimeBetSnapshot": 1.0, "TimeOfFirstSnapshot": 0.0, "MaxSizeTimestep": 0.01,
+            "ExternalAcceleration": list(g), **keys})
+        r = runner.run_ok(2, [param], d, log=os.path.join(d, "gadfly.log"))
+        c.check("FROZEN:" in r.stdout, f"{name}: the FROZEN line is printed")
+        with h5py.File(os.path.join(out, "snapshot_000.hdf5"), "r") as f0, \
+                h5py.File(os.path.join(out, "snapshot_001.hdf5"), "r") as f1:
+            for t in (1, 4):
+                o0 = np.argsort(f0[f"PartType{t}/ParticleIDs"][:])
+                o1 = np.argsort(f1[f"PartType{t}/ParticleIDs"][:])
+                ids = f0[f"PartType{t}/ParticleIDs"][:][o0]
+                p0 = f0[f"PartType{t}/Coordinates"][:][o0]
+                p1 = f1[f"PartType{t}/Coordinates"][:][o1]
+                v1 = f1[f"PartType{t}/Velocities"][:][o1]
+                held = ids <= 50 if name == "ids" else np.full(len(ids), t == 1)
+                if held.any():
+                    c.check(np.array_equal(p0[held], p1[held]) and not v1[held].any(),
+                            f"{name}: {int(held.sum())} type-{t} particles held fixed, v = 0")
+                if (~held).any():
+                    err = float(np.max(np.abs(p1[~held] - (p0[~held] + 0.5 * g))))
+                    c.check(err <= 1e-12, f"{name}: {int((~held).sum())} type-{t} particles fell "
+                                          f"to x0 + g t^2/2 within {err:.1e}")
+
+
 def main() -> None:
     ap = common_parser(__doc__.splitlines()[1])
-    ap.add_argument("--case", choices=["uniform_mfm", "orbits"], required=True)
+    ap.add_argument("--case", choices=["uniform_mfm", "orbits", "frozen"], required=True)
     args = ap.parse_args()
     setup_paths(args.source_dir)
     work = fresh_dir(args.workdir)
     c = Checker(f"external field, {args.case}")
-    {"uniform_mfm": uniform_mfm, "orbits": orbits}[args.case](args, work, c)
+    {"uniform_mfm": uniform_mfm, "orbits": orbits, "frozen": frozen}[args.case](args, work, c)
     c.finish()
 
 

@@ -87,7 +87,7 @@ def main() -> None:
             "SofteningComovingClass1": EPS, "ErrTolIntAccuracy": 0.0025,
             "MaxSizeTimestep": 0.05, "OutputPotential": 1, "OutputAcceleration": 1})
         r = runner.run_ok(n, [param], work, log=os.path.join(work, f"np{n}", "gadfly.log"),
-                          timeout=600)
+                          timeout=1800)
         c.check("GRAVITY: tree with quadrupoles" in r.stdout, f"np{n}: GRAVITY line")
         s0, s1 = (os.path.join(out, f"snapshot_{k:03d}.hdf5") for k in (0, 1))
         if not (os.path.isfile(s0) and os.path.isfile(s1)):

@@ -55,7 +55,10 @@ TEST(LogFiles, FlushCpuTimeDiffHoldsLinesUntilDueOrClosed) {
   {
     gadfly::log::LogFiles logs(dir.string(), true, timers, 1e9);
     logs.info(step(7));
-    logs.energy(1.0, 2.0, 3.0, {0, 0, 0}, 4.0);
+    gadfly::log::EnergyTotals e;
+    e.time = 1.0;
+    e.kinetic[1] = 2.0;
+    logs.energy(e);
     // Not due for 1e9 s: nothing of the line is on disk yet (the stream buffers it).
     EXPECT_EQ(read_all(dir / "info.txt").find("Sync-Point 7,"), std::string::npos);
   }

@@ -34,8 +34,12 @@ struct RunSettings {
   bool self_gravity = false;                    ///< SelfGravityOn
   gravity::TreeSettings gravity;  ///< opening criterion (G is set from the units at start)
   double grav_eta = 0.025;        ///< ErrTolIntAccuracy
-  std::array<double, kNumTypes> softening{};  ///< Plummer-equivalent eps of each type
-  gravity::ExternalField external;            ///< static external field (scene option)
+  std::array<double, kNumTypes> softening{};       ///< Plummer-equivalent eps of each type
+  gravity::ExternalField external;                 ///< static external field (scene option)
+  int frozen_type = -1;                            ///< FrozenParticleType (-1: none)
+  long long frozen_id_min = 0, frozen_id_max = 0;  ///< FrozenParticleIDMin/Max (0 0: none)
+  /// Whether anything is held fixed.
+  bool any_frozen() const { return frozen_type >= 0 || frozen_id_max > 0; }
   /// Whether anything gravitates (self-gravity or an external field).
   bool gravity_on() const { return self_gravity || external.active(); }
   double domain_imbalance_tolerance = 1.1;

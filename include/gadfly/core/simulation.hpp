@@ -55,6 +55,7 @@ class Simulation {
   void compute_gravity(bool first);
   void compute_self_gravity(const std::vector<std::size_t>& active, bool first);
   void kick();
+  void hold_frozen();
   void report_gravity() const;
   /// Self-gravity potential of every local particle at the current positions (a full walk).
   std::vector<double> current_potential();
@@ -89,6 +90,13 @@ class Simulation {
   /// run limit (TimeLimitCPU) asked the run to stop.
   IntTime stop_tick() const { return ti_stop_; }
   double current_time() const;
+  /// Whether particle i is held fixed (FrozenParticleType, FrozenParticleIDMin/Max).
+  bool is_frozen(std::size_t i) const {
+    const long long id = static_cast<long long>(particles_.id[i]);
+    return particles_.type[i] == settings_.frozen_type ||
+           (settings_.frozen_id_max > 0 && id >= settings_.frozen_id_min &&
+            id <= settings_.frozen_id_max);
+  }
   /// Plummer-equivalent softening of particle i (its type's class).
   double softening_of(std::size_t i) const;
   /// |a| of particle i from its last force computations (gravity + hydro).
@@ -125,6 +133,7 @@ class Simulation {
   long long floor_events_ = 0;            ///< MinEgySpec / MinGasTemp floor, whole run
   double floor_energy_ = 0;               ///< energy the floor added, whole run
   long long wake_ups_ = 0;                ///< wake-ups at the current sync point
+  double frozen_work_ = 0;                ///< kinetic energy the frozen particles absorbed
   int next_statistics_ = 0;               ///< index of the next energy.txt entry
   bool gas_initialised_ = false;          ///< entropic function set from the ICs' u
   bool has_smoothing_lengths_ = false;

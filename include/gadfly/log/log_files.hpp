@@ -3,6 +3,7 @@
 /// every file starts with a comment line naming its columns.
 #pragma once
 
+#include <array>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -24,6 +25,16 @@ struct StepInfo {
   double step_wall = 0, total_wall = 0, remaining_wall = 0;  ///< seconds
 };
 
+/// The energies of one energy.txt entry, per particle type.
+struct EnergyTotals {
+  double time = 0;
+  std::array<double, kNumTypes> kinetic{};    ///< sum m v^2 / 2
+  std::array<double, kNumTypes> thermal{};    ///< sum m u (gas)
+  std::array<double, kNumTypes> potential{};  ///< 1/2 sum m phi_self + sum m phi_external
+  Vec3 momentum{0, 0, 0};
+  double mass = 0;
+};
+
 /// Opens (truncates) the log files in output_dir on rank 0; a no-op on other ranks.
 class LogFiles {
  public:
@@ -42,8 +53,7 @@ class LogFiles {
                 const std::vector<long long>& gas, const std::vector<long long>& active,
                 double tick_length);
   /// Append a line to energy.txt: time, energies, momentum, mass.
-  void energy(double time, double e_kin, double e_thermal, const Vec3& momentum, double mass,
-              double e_pot = 0);
+  void energy(const EnergyTotals& e);
   /// Append a line to domain.txt.
   void domain(long long step, double time, double max_over_mean_count, double max_over_mean_cost);
 
