@@ -6,6 +6,8 @@ Example::
     python3 ics/make_ics.py sod --dim 1 --npart 900 --gamma 1.4 --mach 10 -o sod_1d
     python3 ics/make_ics.py plummer --npart 20000 --num-files 4 -o plummer
     python3 ics/make_ics.py evrard --npart 30000 --hsml -o evrard      # self-gravity, G = 1
+    python3 ics/make_ics.py nfw-gas --npart 20000 -o nfw               # static NFW halo
+    python3 ics/make_ics.py rayleigh-taylor --nx 64 --ny 128 -o rt     # 2D, frozen walls
 """
 
 from __future__ import annotations
@@ -175,6 +177,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gamma", type=number, default=5.0 / 3.0, help="adiabatic index (5/3)")
     _common(p, "soundwave")
     gravity.add_subcommands(sub, _common, number)  # glass, cold-sphere, evrard, plummer-nbody
+    p = sub.add_parser("nfw-gas", help="gas sphere in hydrostatic equilibrium in an NFW halo "
+                                       "(numerics.md 8.9; run with ExternalPotentialType 3)")
+    p.add_argument("--npart", type=int, default=20000, help="approximate particles (20000)")
+    p.add_argument("--c", type=number, default=5.0, help="NFW concentration (default 5)")
+    p.add_argument("--fb", type=number, default=0.15, help="gas fraction f_b (default 0.15)")
+    p.add_argument("--rmax", type=number, default=2.0,
+                   help="truncation radius in r_200 (default 2: the edge stays clear of r_200)")
+    p.add_argument("--self-gravity", action="store_true",
+                   help="equilibrium in the halo plus the gas's own mass (SelfGravityOn 1)")
+    p.add_argument("--seed", type=int, default=42, help="random seed (default 42)")
+    _common(p, "nfw_gas")
+    p = sub.add_parser("rayleigh-taylor", help="2D Rayleigh-Taylor set-up with frozen walls "
+                                               "(numerics.md 8.7; ExternalAcceleration 0 -0.5 0)")
+    p.add_argument("--nx", type=int, default=64, help="particles across the light fluid (64)")
+    p.add_argument("--ny", type=int, default=128, help="rows of the light fluid's spacing (128)")
+    _common(p, "rayleigh_taylor")
     return parser
 
 
@@ -204,6 +222,14 @@ def make(args: argparse.Namespace) -> ICs:
         return extreme.make(args)
     if c in gravity.COMMANDS:
         return gravity.make(args)
+    if c == "nfw-gas":
+        from .nfw import nfw_gas_sphere_ics
+        return nfw_gas_sphere_ics(npart=args.npart, c=args.c, f_b=args.fb,
+                                  r_max_over_r200=args.rmax, self_gravity=args.self_gravity,
+                                  seed=args.seed)
+    if c == "rayleigh-taylor":
+        from .rayleigh_taylor import rayleigh_taylor_ics
+        return rayleigh_taylor_ics(nx=args.nx, ny=args.ny)
     if c == "kh":
         return kh_ics(n=args.n, method=args.method, gamma=args.gamma, pressure=args.pressure,
                       rho1=args.rho1, rho2=args.rho2, vy_amp=args.vy_amp)

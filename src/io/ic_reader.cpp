@@ -300,7 +300,17 @@ std::optional<Vec3> resolve_box_sides(const std::vector<double>& param_box, cons
   if (param_box.size() == 3 && (param_box[0] > 0 || param_box[1] > 0 || param_box[2] > 0))
     param = Vec3{param_box[0], param_box[1], param_box[2]};
   const int nd = std::clamp(dim, 1, 3);
-  std::optional<Vec3> result = param ? param : ic.box_sides;
+  // BoxSize 0 asks for open boundaries, as 0 in the IC header does; ICs that say periodic
+  // disagree with it.
+  const bool param_open = !param_box.empty() && !param;
+  if (param_open && ic.box_sides)
+    throw InputError(
+        "BoxSize disagreement: the parameter file gives BoxSize = 0 (open "
+        "boundaries) but " +
+        ic.box_source + " = " + fmt((*ic.box_sides)[0]) +
+        " (periodic); correct one of them or remove BoxSize from the parameter "
+        "file");
+  std::optional<Vec3> result = param ? param : (param_open ? std::nullopt : ic.box_sides);
   if (param && ic.box_sides) {
     auto differ = [](double a, double b) {
       return std::abs(a - b) > kBoxTolerance * std::max(std::abs(a), std::abs(b));

@@ -529,9 +529,9 @@ std::vector<KeySpec> build_schema() {
       reals("BoxSize", S::Domain)
           .optional()
           .counts({1, 3})
-          .gt(0)
-          .doc(
-              "periodic box: one side or three sides (unset = from the IC header; 0 there = open)"),
+          .ge(0)
+          .doc("periodic box: one side or three sides; 0 = open boundaries, as 0 in the IC "
+               "header (GADGET-4 files of isolated runs carry it); unset = from the IC header"),
       real("TopNodeFactor", S::Domain)
           .def(32)
           .ge(1)
@@ -711,6 +711,18 @@ void cross_check(const ParameterSetBuilder& set, const std::string& file,
       errors.push_back(where(file, v.line("OutputListOn")) +
                        ": key 'OutputListOn' is 1 but OutputListFilename is not given: expected "
                        "the name of a file with one output time per line");
+    }
+  }
+
+  if (v.has("BoxSize")) {
+    const auto& sides = std::get<std::vector<double>>(v.value("BoxSize"));
+    const bool any_zero = std::find(sides.begin(), sides.end(), 0.0) != sides.end();
+    const bool all_zero = std::count(sides.begin(), sides.end(), 0.0) == long(sides.size());
+    if (any_zero && !all_zero) {
+      std::string text;
+      for (double d : sides) text += (text.empty() ? "" : " ") + format_double(d);
+      errors.push_back(where(file, v.line("BoxSize")) + ": key 'BoxSize' value '" + text +
+                       "': expected every side > 0 (periodic) or 0 (open boundaries)");
     }
   }
 

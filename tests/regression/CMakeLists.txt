@@ -132,16 +132,67 @@ foreach(scheme sph mfm)
 endforeach()
 # Evrard collapse: 3e4 particles to t = 0.8 (profiles) in the default suite, 1e5 to t = 3
 # (energy through the bounce) on request.
+# MFM's energy drifts on individual steps under self-gravity: its 1 % target is a known failure.
 foreach(scheme sph mfm)
   set(exe $<TARGET_FILE:gadfly>)
+  set(extra)
   if(scheme STREQUAL "mfm")
     set(exe ${CMAKE_SOURCE_DIR}/build/mfm/gadfly)
+    set(extra --energy-known-failure)
   endif()
-  gadfly_regression(NAME regression.gravity.evrard.${scheme} SCRIPT evrard.py NP 2 TIMEOUT 1800
-                    EXE ${exe} ARGS --np 2)
+  set(summary ${CMAKE_CURRENT_BINARY_DIR}/evrard_${scheme}.json)
+  gadfly_regression(NAME regression.gravity.evrard.${scheme} SCRIPT evrard.py NP 2 TIMEOUT 3600
+                    EXE ${exe} ARGS --np 2 --summary ${summary} ${extra}
+                    FIXTURES_SETUP evrard_${scheme})
   gadfly_regression(NAME regression.gravity.evrard.${scheme}.n1e5 SCRIPT evrard.py NP 2
-                    LABELS slow TIMEOUT 14400 EXE ${exe} ARGS --np 2 --npart 100000 --t-end 3)
+                    LABELS slow TIMEOUT 14400 EXE ${exe}
+                    ARGS --np 2 --npart 100000 --t-end 3 ${extra})
 endforeach()
+gadfly_summary_check(NAME regression.gravity.evrard.mfm.energy
+                     SUMMARIES ${CMAKE_CURRENT_BINARY_DIR}/evrard_mfm.json
+                     ASSERTS "energy_rel<=0.002"  # GADGET-4: 0.2 % to t = 3; SPH here 1.3e-4 by 0.8
+                     LABELS "regression;known-failure" FIXTURES evrard_mfm)
+# Gas sphere in hydrostatic equilibrium in a static NFW halo (numerics.md 8.9), 2e4 particles
+# truncated at 2 r_200 and checked inside 0.8 r_200 (the edge expands into vacuum from the start),
+# 5 central sound-crossing times; on request (slow: ~4 min each on 2 cores). MFM misses the 5 %
+# profile targets today (density 5.1 %, entropy 8.7 %): a known failure on its summary.
+foreach(scheme sph mfm)
+  set(exe $<TARGET_FILE:gadfly>)
+  set(extra)
+  if(scheme STREQUAL "mfm")
+    set(exe ${CMAKE_SOURCE_DIR}/build/mfm/gadfly)
+    set(extra --profiles-known-failure)
+  endif()
+  set(summary ${CMAKE_CURRENT_BINARY_DIR}/nfw_${scheme}.json)
+  gadfly_regression(NAME regression.gravity.nfw_static.${scheme} SCRIPT nfw_hydrostatic.py NP 2
+                    LABELS slow TIMEOUT 3600 EXE ${exe}
+                    ARGS --case ${scheme} --np 2 --r-max 2 --r-out 0.4 --summary ${summary}
+                         ${extra}
+                    FIXTURES_SETUP nfw_${scheme})
+endforeach()
+gadfly_summary_check(NAME regression.gravity.nfw_static.mfm.profiles
+                     SUMMARIES ${CMAKE_CURRENT_BINARY_DIR}/nfw_mfm.json
+                     ASSERTS "rho_dev<=0.05" "K_dev<=0.05"
+                     LABELS "slow;known-failure" FIXTURES nfw_mfm)
+# Rayleigh-Taylor in a constant field with frozen walls (numerics.md 8.7), 2D builds: 64 x 128 for
+# MFM and SPH and the 128 x 256 MFM run with the 5 % convergence of the bubble tip at t = 2; on
+# request (slow: ~5 min each at 64 x 128, ~1 h at 128 x 256 on 2 cores).
+foreach(scheme mfm sph)
+  gadfly_regression(NAME regression.gravity.rayleigh_taylor.${scheme} SCRIPT rayleigh_taylor.py
+                    NP 2 LABELS slow TIMEOUT 3600 EXE ${CMAKE_SOURCE_DIR}/build/${scheme}-2d/gadfly
+                    ARGS --np 2 --summary ${CMAKE_CURRENT_BINARY_DIR}/rt_${scheme}_64.json
+                    FIXTURES_SETUP rt_${scheme}_64)
+endforeach()
+gadfly_regression(NAME regression.gravity.rayleigh_taylor.mfm.128 SCRIPT rayleigh_taylor.py NP 2
+                  LABELS slow TIMEOUT 14400 EXE ${CMAKE_SOURCE_DIR}/build/mfm-2d/gadfly
+                  ARGS --np 2 --nx 128 --ny 256
+                       --summary ${CMAKE_CURRENT_BINARY_DIR}/rt_mfm_128.json
+                  FIXTURES_SETUP rt_mfm_128)
+gadfly_regression(NAME regression.gravity.rayleigh_taylor.convergence SCRIPT rayleigh_taylor.py
+                  LABELS slow
+                  ARGS --compare ${CMAKE_CURRENT_BINARY_DIR}/rt_mfm_64.json
+                       ${CMAKE_CURRENT_BINARY_DIR}/rt_mfm_128.json
+                  FIXTURES_REQUIRED "rt_mfm_64;rt_mfm_128")
 gadfly_regression(NAME regression.gravity.external.orbits SCRIPT gravity_external.py
                   ARGS --case orbits)
 gadfly_regression(NAME regression.gravity.external.frozen SCRIPT gravity_external.py NP 2

@@ -105,7 +105,8 @@ def orbits(args, work: str, c: Checker) -> None:
             "InitCondFile": ic, "OutputDir": out, "TimeBegin": 0.0, "TimeMax": t_end,
             "TimeBetSnapshot": t_end, "TimeOfFirstSnapshot": 0.0,
             "TimeBetStatistics": t_end / 20, "MaxSizeTimestep": float(1e-3 * 2 * math.pi * RADII[0] / vc[0]),
-            "ExternalPotentialCentre": list(CENTRE), "GravityConstantInternal": 1.0, **keys})
+            "ExternalPotentialCentre": list(CENTRE), "GravityConstantInternal": 1.0,
+            "BoxSize": 0.0, **keys})  # 0 = open boundaries, as GADGET-4 files of isolated runs
         runner.run_ok(1, [param], d, log=os.path.join(d, "gadfly.log"))
         with h5py.File(os.path.join(out, "snapshot_001.hdf5"), "r") as f:
             order = np.argsort(f["PartType1/ParticleIDs"][:])

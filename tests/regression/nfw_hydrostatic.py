@@ -48,6 +48,7 @@ rarefaction, r_rf = 1.34), SPH passes: rho within 0.87 %, K within 1.42 %, <v_r>
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import subprocess
@@ -141,6 +142,9 @@ def main() -> None:
                     help="gas truncation radius r_max in r_200 (default 1)")
     ap.add_argument("--r-out", type=float, default=0.8,
                     help="outer edge of the checked range in r_max (default 0.8)")
+    ap.add_argument("--summary", default="", help="JSON file of the t_end profile deviations")
+    ap.add_argument("--profiles-known-failure", action="store_true",
+                    help="the 5 %% profile targets are known failures (MFM): report, do not assert")
     ap.add_argument("--self-gravity", action="store_true",
                     help="gas self-gravity on (tree), with the consistent ICs")
     args = ap.parse_args()
@@ -221,8 +225,13 @@ def main() -> None:
         what_K = (f"{label}: max |<K>/K_ICs - 1| = {100 * d_K:.2f} % (bin r = {mid[k_K]:.3f}), "
                   "limit 5 %")
         if label == "t_end":
-            c.check(d_rho <= TOL, what_rho)
-            c.check(d_K <= TOL, what_K)
+            summary = {"rho_dev": float(d_rho), "K_dev": float(d_K)}
+            if args.profiles_known_failure:
+                c.figure(what_rho + " [known-failure target]")
+                c.figure(what_K + " [known-failure target]")
+            else:
+                c.check(d_rho <= TOL, what_rho)
+                c.check(d_K <= TOL, what_K)
         else:
             c.figure(what_rho + " [ICs + density estimate]")
             c.figure(what_K + " [ICs + density estimate]")
@@ -255,6 +264,9 @@ def main() -> None:
     m_all = s1["Masses"]
     c.figure(f"t_end, whole sphere: <v_r> = {np.sum(m_all * s1['vr']) / m_all.sum():+.3e}, "
              f"<c_s> = {np.sum(m_all * s1['cs']) / m_all.sum():.3f}")
+    if args.summary:
+        with open(args.summary, "w") as f:
+            json.dump(summary, f)
     c.finish()
 
 

@@ -348,6 +348,12 @@ TEST_F(IcTest, BoxResolution) {
   opts.box_size = {10.0 * (1 + 1e-12)};  // agrees to 1e-10
   d = read("box", p, opts);
   EXPECT_EQ(d.box.len[0], 10.0 * (1 + 1e-12));  // the parameter file wins
+  // BoxSize 0 in the parameter file means open boundaries, as 0 in the IC header (issue 11).
+  opts.box_size = {0.0};
+  d = read("nobox", p, opts);
+  EXPECT_FALSE(d.box.any_periodic());
+  const std::string e = read_error("box", opts);  // ...and contradicts periodic ICs
+  EXPECT_CONTAINS(e, "parameter file gives BoxSize = 0 (open boundaries)");
 }
 
 // ---- broken files: one clear InputError, identical on every rank ------------------------------

@@ -173,9 +173,12 @@ TEST(ParamsParse, BoxSizeWithTwoOrFourValuesOrNonPositiveRefused) {
   EXPECT_EQ(only_error(parse(kMinimal + "BoxSize 1 2 3 4\n")),
             "run.param:5: key 'BoxSize' value '1 2 3 4' has 4 values: expected 1 or 3 values");
   EXPECT_EQ(only_error(parse(kMinimal + "BoxSize 1 -2 3\n")),
-            "run.param:5: key 'BoxSize' value '1 -2 3' out of range: expected each value > 0");
-  EXPECT_EQ(only_error(parse(kMinimal + "BoxSize 0\n")),
-            "run.param:5: key 'BoxSize' value '0' out of range: expected each value > 0");
+            "run.param:5: key 'BoxSize' value '1 -2 3' out of range: expected each value >= 0");
+  // 0 means open boundaries (GADGET-4 files of isolated runs carry it), but not on some axes.
+  EXPECT_TRUE(parse(kMinimal + "BoxSize 0\n").ok());
+  EXPECT_EQ(only_error(parse(kMinimal + "BoxSize 1 0 1\n")),
+            "run.param:5: key 'BoxSize' value '1 0 1': expected every side > 0 (periodic) or "
+            "0 (open boundaries)");
   EXPECT_EQ(only_error(parse(kMinimal + "BoxSize 1 2x 3\n")),
             "run.param:5: key 'BoxSize' value '2x' has trailing characters 'x' after the number: "
             "expected a floating-point number");
