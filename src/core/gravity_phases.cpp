@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "gadfly/core/simulation.hpp"
+#include "gadfly/gravity/adaptive_softening.hpp"
 #include "gadfly/gravity/softening.hpp"
 #include "gadfly/log/logger.hpp"
 #include "gadfly/time/pair_schedule.hpp"
@@ -10,7 +11,17 @@
 namespace gadfly {
 
 double Simulation::softening_of(std::size_t i) const {
-  return settings_.softening[static_cast<std::size_t>(particles_.type[i])];
+  const double eps = settings_.softening[static_cast<std::size_t>(particles_.type[i])];
+  if (settings_.adaptive_gas_softening && i < particles_.n_gas())
+    return gravity::adaptive_support(particles_.hsml[i], gravity::kSplineSupportPerEps * eps) /
+           gravity::kSplineSupportPerEps;
+  return eps;
+}
+
+std::vector<double> Simulation::adaptive_xi() const {
+  std::vector<double> xi(particles_.size(), -1.0);
+  std::copy(particles_.grav_xi.begin(), particles_.grav_xi.end(), xi.begin());
+  return xi;
 }
 
 double Simulation::total_acceleration(std::size_t i) const {
@@ -40,6 +51,17 @@ void Simulation::compute_gravity(bool first) {
 }
 
 void Simulation::compute_self_gravity(const std::vector<std::size_t>& active, bool first) {
+  std::vector<double> xi;
+  if (settings_.adaptive_gas_softening) {
+    // PM07's xi of the active gas from this sync point's H (the inactive keep theirs).
+    std::vector<std::size_t> active_gas;
+    for (std::size_t i : active)
+      if (i < particles_.n_gas()) active_gas.push_back(i);
+    const double h_min = gravity::kSplineSupportPerEps * settings_.softening[0];
+    gravity::compute_adaptive_xi(comm_, box_, particles_, active_gas, h_min);
+    xi = adaptive_xi();
+  }
+  const std::vector<double>* xi_or_null = xi.empty() ? nullptr : &xi;
   std::vector<double> h_soft(particles_.size()), a_old(particles_.size(), 0.0);
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     h_soft[i] = gravity::kSplineSupportPerEps * softening_of(i);
@@ -52,7 +74,7 @@ void Simulation::compute_self_gravity(const std::vector<std::size_t>& active, bo
   if (first) {
     gravity::TreeSettings geo = s;
     geo.opening = gravity::Opening::Geometric;
-    gravity::compute_tree_gravity(comm_, particles_, h_soft, a_old, active, geo);
+    gravity::compute_tree_gravity(comm_, particles_, h_soft, a_old, active, geo, xi_or_null);
     if (s.opening == gravity::Opening::Geometric) return;
     // |a_old| of the repeat includes the external field, as every later one does.
     for (std::size_t i : active) {
@@ -64,7 +86,7 @@ void Simulation::compute_self_gravity(const std::vector<std::size_t>& active, bo
     }
   }
   const gravity::GravityStats st =
-      gravity::compute_tree_gravity(comm_, particles_, h_soft, a_old, active, s);
+      gravity::compute_tree_gravity(comm_, particles_, h_soft, a_old, active, s, xi_or_null);
   grav_totals_.targets += st.targets;
   grav_totals_.node_terms += st.node_terms;
   grav_totals_.particle_terms += st.particle_terms;
@@ -98,7 +120,11 @@ std::vector<double> Simulation::current_potential() {
   }
   gravity::TreeSettings s = settings_.gravity;
   s.G = settings_.units.gravity_internal;
-  gravity::compute_tree_gravity(comm_, particles_, h_soft, a_old, all, s);
+  // The potential is that of the symmetrised kernels; xi (forces only) as last computed.
+  const std::vector<double> xi =
+      settings_.adaptive_gas_softening ? adaptive_xi() : std::vector<double>{};
+  gravity::compute_tree_gravity(comm_, particles_, h_soft, a_old, all, s,
+                                xi.empty() ? nullptr : &xi);
   std::vector<double> now = particles_.potential;
   particles_.acc_grav = acc;
   particles_.potential = pot;

@@ -27,6 +27,7 @@ RunSettings read_run_settings(const params::ParameterSet& p) {
   s.ic_format = static_cast<int>(p.get_int("ICFormat"));
   s.snap_format = static_cast<int>(p.get_int("SnapFormat"));
   s.self_gravity = p.get_bool("SelfGravityOn");
+  s.adaptive_gas_softening = p.get_bool("AdaptiveGasSoftening");
   s.gravity.opening = p.get_int("TypeOfOpeningCriterion") == 1 ? gravity::Opening::Relative
                                                                : gravity::Opening::Geometric;
   s.gravity.theta = p.get_double("ErrTolTheta");

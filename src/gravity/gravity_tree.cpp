@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <tuple>
 
+#include "gadfly/gravity/adaptive_softening.hpp"
 #include "gadfly/gravity/softening.hpp"
 #include "gadfly/mpi/import_export.hpp"
 #include "gadfly/tree/morton.hpp"
@@ -113,10 +114,11 @@ struct LocalNode {
   bool leaf = true;
 };
 
-/// A particle as the walk reads it.
+/// A particle as the walk reads it (64 bytes).
 struct Source {
   Vec3 pos;
   double mass, h;
+  double xi;  // adaptive gas softening: PM07's xi (>= 0); -1: fixed softening
   ParticleId id;
   std::uint64_t key;
 };
@@ -156,9 +158,42 @@ struct Query {
   Vec3 pos;
   double h;      // spline support of the target
   double a_old;  // |a| of the last step (relative criterion; 0: geometric)
+  double xi;     // as Source::xi
+  double mass;
   ParticleId id;
   int home;
 };
+
+/// Softened terms of one particle pair (a = -G m x f, phi = G m p; the pair correction of
+/// adaptive softening in c, a += G c x / r): the larger support, or for two adaptive gas
+/// particles the mean of both kernels and PM07's correction (adaptive_softening.hpp).
+inline void pair_terms(const Query& q, const Source& src, double r2, double& f, double& p,
+                       double& c) {
+  c = 0;
+  if (q.xi >= 0 && src.xi >= 0) {
+    double f2, p2;
+    if (r2 > 0) {
+      softened_pair(r2, q.h, f, p);
+      softened_pair(r2, src.h, f2, p2);
+      const double r = std::sqrt(r2);
+      c = adaptive_pair_correction(r, q.xi, q.h, src.xi, src.h, q.mass) / r;
+    } else {
+      f = f2 = 0;
+      p = softened_potential_at_zero(q.h);
+      p2 = softened_potential_at_zero(src.h);
+    }
+    f = 0.5 * (f + f2);
+    p = 0.5 * (p + p2);
+    return;
+  }
+  const double h = std::max(q.h, src.h);
+  if (r2 > 0) {
+    softened_pair(r2, h, f, p);
+  } else {
+    f = 0;
+    p = softened_potential_at_zero(h);
+  }
+}
 struct Result {
   Vec3 acc{0, 0, 0};
   double pot = 0;
@@ -169,10 +204,10 @@ struct Result {
 class Tree {
  public:
   Tree(const mpi::Communicator& comm, const particles::ParticleStore& p,
-       const std::vector<double>& h_soft, const TreeSettings& s)
+       const std::vector<double>& h_soft, const std::vector<double>* xi, const TreeSettings& s)
       : comm_(comm), s_(s) {
     build_cube(p);
-    sort_local(p, h_soft);
+    sort_local(p, h_soft, xi);
     refine_top();
     build_local_roots();
     share_leaves_and_roots();
@@ -184,7 +219,8 @@ class Tree {
 
  private:
   void build_cube(const particles::ParticleStore& p);
-  void sort_local(const particles::ParticleStore& p, const std::vector<double>& h_soft);
+  void sort_local(const particles::ParticleStore& p, const std::vector<double>& h_soft,
+                  const std::vector<double>* xi);
   std::pair<std::uint32_t, std::uint32_t> local_range(int level, std::uint64_t prefix) const {
     return key_range(local_, level, prefix);
   }
@@ -239,15 +275,9 @@ class Tree {
     if (src.id == q.id) return;
     const Vec3 x{q.pos[0] - src.pos[0], q.pos[1] - src.pos[1], q.pos[2] - src.pos[2]};
     const double r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-    const double h = std::max(q.h, src.h);
-    double f, pot;
-    if (r2 > 0) {
-      softened_pair(r2, h, f, pot);
-    } else {
-      f = 0;
-      pot = softened_potential_at_zero(h);
-    }
-    for (int a = 0; a < 3; ++a) res.acc[a] -= s_.G * src.mass * f * x[a];
+    double f, pot, c;
+    pair_terms(q, src, r2, f, pot, c);
+    for (int a = 0; a < 3; ++a) res.acc[a] += s_.G * (c - src.mass * f) * x[a];
     res.pot += s_.G * src.mass * pot;
     ++res.particles;
   }
@@ -278,10 +308,12 @@ void Tree::build_cube(const particles::ParticleStore& p) {
   for (int a = 0; a < 3; ++a) cube_.lo[a] = ext[a] == HUGE_VAL ? 0.0 : ext[a];
 }
 
-void Tree::sort_local(const particles::ParticleStore& p, const std::vector<double>& h_soft) {
+void Tree::sort_local(const particles::ParticleStore& p, const std::vector<double>& h_soft,
+                      const std::vector<double>* xi) {
   local_.resize(p.size());
   for (std::size_t i = 0; i < p.size(); ++i)
-    local_[i] = {p.pos[i], p.mass[i], h_soft[i], p.id[i], cube_.key_of(p.pos[i])};
+    local_[i] = {
+        p.pos[i], p.mass[i], h_soft[i], xi ? (*xi)[i] : -1.0, p.id[i], cube_.key_of(p.pos[i])};
   // (key, ID): the same order on any number of ranks.
   std::sort(local_.begin(), local_.end(), [](const Source& a, const Source& b) {
     return a.key < b.key || (a.key == b.key && a.id < b.id);
@@ -526,10 +558,11 @@ void Tree::walk(const Query& q, Result& res, std::vector<int>* ranks) const {
 GravityStats compute_tree_gravity(const mpi::Communicator& comm, particles::ParticleStore& p,
                                   const std::vector<double>& h_soft,
                                   const std::vector<double>& a_old,
-                                  const std::vector<std::size_t>& targets, const TreeSettings& s) {
+                                  const std::vector<std::size_t>& targets, const TreeSettings& s,
+                                  const std::vector<double>* xi) {
   GravityStats st;
   const auto t0 = std::chrono::steady_clock::now();
-  const Tree tree(comm, p, h_soft, s);
+  const Tree tree(comm, p, h_soft, xi, s);
   const auto t1 = std::chrono::steady_clock::now();
   st.build_seconds = std::chrono::duration<double>(t1 - t0).count();
   const int me = comm.rank();
@@ -541,7 +574,7 @@ GravityStats compute_tree_gravity(const mpi::Communicator& comm, particles::Part
   mpi::import_export_routed<Query, Result>(
       comm, targets,
       [&](std::size_t i) {
-        return Query{p.pos[i], h_soft[i], a_old[i], p.id[i], me};
+        return Query{p.pos[i], h_soft[i], a_old[i], xi ? (*xi)[i] : -1.0, p.mass[i], p.id[i], me};
       },
       [&](const Query& q, std::vector<int>& ranks) {
         ranks.clear();
@@ -571,24 +604,24 @@ GravityStats compute_tree_gravity(const mpi::Communicator& comm, particles::Part
 
 void direct_gravity(const mpi::Communicator& comm, const particles::ParticleStore& p,
                     const std::vector<double>& h_soft, const std::vector<std::size_t>& targets,
-                    double G, std::vector<Vec3>& acc, std::vector<double>& pot) {
+                    double G, std::vector<Vec3>& acc, std::vector<double>& pot,
+                    const std::vector<double>* xi) {
   std::vector<Source> mine(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) mine[i] = {p.pos[i], p.mass[i], h_soft[i], p.id[i], 0};
+  for (std::size_t i = 0; i < p.size(); ++i)
+    mine[i] = {p.pos[i], p.mass[i], h_soft[i], xi ? (*xi)[i] : -1.0, p.id[i], 0};
   const std::vector<Source> all = comm.allgatherv(mine);
   acc.assign(targets.size(), {0, 0, 0});
   pot.assign(targets.size(), 0);
   for (std::size_t k = 0; k < targets.size(); ++k) {
     const std::size_t i = targets[k];
+    const Query q{p.pos[i], h_soft[i], 0, xi ? (*xi)[i] : -1.0, p.mass[i], p.id[i], 0};
     for (const Source& s : all) {
       if (s.id == p.id[i]) continue;
       const Vec3 x{p.pos[i][0] - s.pos[0], p.pos[i][1] - s.pos[1], p.pos[i][2] - s.pos[2]};
       const double r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-      double f, ph;
-      if (r2 > 0)
-        softened_pair(r2, std::max(h_soft[i], s.h), f, ph);
-      else
-        f = 0, ph = softened_potential_at_zero(std::max(h_soft[i], s.h));
-      for (int a = 0; a < 3; ++a) acc[k][a] -= G * s.mass * f * x[a];
+      double f, ph, c;
+      pair_terms(q, s, r2, f, ph, c);
+      for (int a = 0; a < 3; ++a) acc[k][a] += G * (c - s.mass * f) * x[a];
       pot[k] += G * s.mass * ph;
     }
   }

@@ -453,6 +453,12 @@ std::vector<KeySpec> build_schema() {
           .def(5)
           .one_of({0, 1, 2, 3, 4, 5})
           .doc("softening class of particle type 5 (GADGET-4; default: class 5)"),
+      flag("AdaptiveGasSoftening", S::Gravity)
+          .def(0)
+          .doc("1 = gas softening follows the kernel: spline support max(H, 2.8 eps of the gas "
+               "softening class) in gas-gas pairs, symmetrised, with the correction terms of "
+               "Price & Monaghan (2007) that keep energy and momentum conserved (GIZMO's "
+               "ADAPTIVE_GRAVSOFT_FORGAS; needs SelfGravityOn 1)"),
 
       // External fields (scene options; numerics.md 8.7, 8.9)
       reals("ExternalAcceleration", S::Gravity)
@@ -735,6 +741,12 @@ void cross_check(const ParameterSetBuilder& set, const std::string& file,
       errors.push_back(where(file, v.line(key)) + ": key '" + key +
                        "' is 1 but nothing gravitates: expected SelfGravityOn 1 or an external "
                        "field");
+
+  if (v.has("AdaptiveGasSoftening") && v.i("AdaptiveGasSoftening") == 1 &&
+      !(v.has("SelfGravityOn") && v.i("SelfGravityOn") == 1))
+    errors.push_back(where(file, v.line("AdaptiveGasSoftening")) +
+                     ": key 'AdaptiveGasSoftening' is 1 but SelfGravityOn is 0: adaptive "
+                     "softening acts on self-gravity only; expected SelfGravityOn 1");
 
   // Each external potential takes the keys it uses, with positive values, and no others.
   if (v.has("ExternalPotentialType")) {

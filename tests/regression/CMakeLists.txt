@@ -133,7 +133,7 @@ foreach(scheme sph mfm)
                        LABELS "regression;known-failure" FIXTURES free_fall_${scheme})
 endforeach()
 # Evrard collapse: 3e4 particles to t = 0.8 (profiles) in the default suite, 1e5 to t = 3
-# (energy through the bounce) on request.
+# (energy through the bounce) and adaptive gas softening on request.
 # MFM's energy drifts on individual steps under self-gravity: its 1 % target is a known failure.
 foreach(scheme sph mfm)
   set(exe $<TARGET_FILE:gadfly>)
@@ -149,6 +149,11 @@ foreach(scheme sph mfm)
   gadfly_regression(NAME regression.gravity.evrard.${scheme}.n1e5 SCRIPT evrard.py NP 2
                     LABELS slow TIMEOUT 14400 EXE ${exe}
                     ARGS --np 2 --npart 100000 --t-end 3 ${extra})
+  # The same with adaptive gas softening (AdaptiveGasSoftening 1, Price & Monaghan 2007), on
+  # request (slow: ~5 min each on 2 cores).
+  gadfly_regression(NAME regression.gravity.evrard.${scheme}.adaptive SCRIPT evrard.py NP 2
+                    LABELS slow TIMEOUT 3600 EXE ${exe}
+                    ARGS --np 2 --adaptive-softening ${extra})
 endforeach()
 gadfly_summary_check(NAME regression.gravity.evrard.mfm.energy
                      SUMMARIES ${CMAKE_CURRENT_BINARY_DIR}/evrard_mfm.json

@@ -81,6 +81,9 @@ def main() -> None:
     ap.add_argument("--summary", default="")
     ap.add_argument("--energy-known-failure", action="store_true",
                     help="the 1 %% energy target is a known failure (MFM): assert 2 %% here")
+    ap.add_argument("--adaptive-softening", action="store_true",
+                    help="AdaptiveGasSoftening 1: gas softening = kernel support (at least "
+                         "2.8 eps), with the Price & Monaghan (2007) terms")
     args = ap.parse_args()
     setup_paths(args.source_dir)
     from gadfly_ics import write_ics
@@ -97,10 +100,12 @@ def main() -> None:
         "InitCondFile": ic, "OutputDir": out, "TimeBegin": 0.0, "TimeMax": args.t_end,
         "OutputListOn": 1, "OutputListFilename": listing, "TimeBetStatistics": 0.05,
         "SelfGravityOn": 1, "GravityConstantInternal": 1.0, "SofteningComovingClass0": 0.02,
-        "ErrTolIntAccuracy": 0.025, "MaxSizeTimestep": 0.02})
+        "ErrTolIntAccuracy": 0.025, "MaxSizeTimestep": 0.02,
+        **({"AdaptiveGasSoftening": 1} if args.adaptive_softening else {})})
     r = Runner(args).run_ok(args.ranks, [param], work, log=os.path.join(work, "gadfly.log"),
                             timeout=3600)
-    c = Checker(f"Evrard collapse, {args.npart} particles, to t = {args.t_end:g}")
+    c = Checker(f"Evrard collapse, {args.npart} particles, to t = {args.t_end:g}"
+                + (", adaptive gas softening" if args.adaptive_softening else ""))
     e = np.atleast_2d(np.loadtxt(os.path.join(out, "energy.txt"), comments="#"))
     synced = [int(np.argmin(np.abs(e[:, 0] - t))) for t in times]
     de = float(np.max(np.abs(e[synced, 1] - e[0, 1])) / abs(e[0, 1]))

@@ -328,6 +328,14 @@ TEST(ParamsParse, GravityOutputsNeedGravity) {
     EXPECT_TRUE(parse(kMinimal + "OutputAcceleration 1\nSelfGravityOn 1\n").ok());
 }
 
+TEST(ParamsParse, AdaptiveGasSofteningNeedsSelfGravity) {
+  EXPECT_EQ(only_error(parse(kMinimal + "AdaptiveGasSoftening 1\n")),
+            "run.param:5: key 'AdaptiveGasSoftening' is 1 but SelfGravityOn is 0: adaptive "
+            "softening acts on self-gravity only; expected SelfGravityOn 1");
+  if (gadfly::kDim == 3)
+    EXPECT_TRUE(parse(kMinimal + "AdaptiveGasSoftening 1\nSelfGravityOn 1\n").ok());
+}
+
 TEST(ParamsParse, KeysNotImplementedYetRefusedByName) {
   // GADGET-4 keys whose module does not exist yet: refused, never accepted and ignored.
   EXPECT_EQ(only_error(parse(kMinimal + "SofteningMaxPhysClass1 0.5\n")),

@@ -35,6 +35,7 @@ struct RunSettings {
   gravity::TreeSettings gravity;  ///< opening criterion (G is set from the units at start)
   double grav_eta = 0.025;        ///< ErrTolIntAccuracy
   std::array<double, kNumTypes> softening{};       ///< Plummer-equivalent eps of each type
+  bool adaptive_gas_softening = false;             ///< AdaptiveGasSoftening (Price & Monaghan 2007)
   gravity::ExternalField external;                 ///< static external field (scene option)
   int frozen_type = -1;                            ///< FrozenParticleType (-1: none)
   long long frozen_id_min = 0, frozen_id_max = 0;  ///< FrozenParticleIDMin/Max (0 0: none)

@@ -97,8 +97,10 @@ class Simulation {
            (settings_.frozen_id_max > 0 && id >= settings_.frozen_id_min &&
             id <= settings_.frozen_id_max);
   }
-  /// Plummer-equivalent softening of particle i (its type's class).
+  /// Plummer-equivalent softening of particle i (its type's class; adaptive gas: support / 2.8).
   double softening_of(std::size_t i) const;
+  /// PM07's xi of every local particle (adaptive gas softening; -1 for collisionless ones).
+  std::vector<double> adaptive_xi() const;
   /// |a| of particle i from its last force computations (gravity + hydro).
   double total_acceleration(std::size_t i) const;
   /// The sync point at tick now for the scheme's loops (next_sync: now until known).

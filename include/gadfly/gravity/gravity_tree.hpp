@@ -55,16 +55,21 @@ struct GravityStats {
 ///  - h_soft[i]: spline support 2.8 eps of local particle i (pair softening: the larger one);
 ///  - a_old[i]: |a| of the particle's last step, for the relative criterion (0: geometric
 ///    for that particle, as GADGET's first force computation).
+///  - xi: nullptr, or PM07's xi of every local particle for adaptive gas softening (-1 where the
+///    softening is fixed; gravity/adaptive_softening.hpp): pairs of two particles with xi >= 0
+///    use the mean of both kernels and the correction terms.
 /// Open boundaries: no periodic images.
 GravityStats compute_tree_gravity(const mpi::Communicator& comm, particles::ParticleStore& p,
                                   const std::vector<double>& h_soft,
                                   const std::vector<double>& a_old,
-                                  const std::vector<std::size_t>& targets, const TreeSettings& s);
+                                  const std::vector<std::size_t>& targets, const TreeSettings& s,
+                                  const std::vector<double>* xi = nullptr);
 
 /// Direct summation with the same softening, for tests: acceleration and potential at local
 /// particle targets from all particles on all ranks (collective; O(N^2), allgathers all).
 void direct_gravity(const mpi::Communicator& comm, const particles::ParticleStore& p,
                     const std::vector<double>& h_soft, const std::vector<std::size_t>& targets,
-                    double G, std::vector<Vec3>& acc, std::vector<double>& pot);
+                    double G, std::vector<Vec3>& acc, std::vector<double>& pot,
+                    const std::vector<double>* xi = nullptr);
 
 }  // namespace gadfly::gravity

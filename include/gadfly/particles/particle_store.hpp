@@ -59,6 +59,7 @@ class ParticleStore {
   std::vector<double> alpha;          ///< viscosity alpha (Cullen & Dehnen 2010 switch)
   std::vector<double> div_v_prev;     ///< div v of the previous density loop (for d(div v)/dt)
   std::vector<double> shock_r;        ///< R_i = sum_j sign(div v_j) m_j W_ij / rho_i (CD10)
+  std::vector<double> grav_xi;        ///< PM07 xi of adaptive gas softening, last active step
 
   // --- gas, MFM only (empty in SPH builds: a run pays nothing for a scheme it does not use) ---
   std::vector<Sym3> gradmat;          ///< least-squares matrix B_i = E_i^-1 (numerics.md 4.3)
@@ -89,7 +90,7 @@ class ParticleStore {
   void for_each_gas_column(F&& f) {
     f(u); f(hsml); f(rho); f(omega); f(div_v); f(curl_v); f(num_ngb); f(drho_dh); f(vsig_max);
     f(min_ngb_bin); f(thermal_pred); f(pressure); f(sound_speed); f(acc_hydro); f(dthermal_dt); f(wake_flag);
-    f(prepaid_thermal); f(thermal); f(balsara); f(alpha); f(div_v_prev); f(shock_r);
+    f(prepaid_thermal); f(thermal); f(balsara); f(alpha); f(div_v_prev); f(shock_r); f(grav_xi);
     if constexpr (config::kHydro == config::HydroKind::MFM) {
       f(gradmat); f(n_cond); f(fce); f(grad_rho); f(grad_p); f(grad_vel);
     }
