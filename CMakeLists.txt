@@ -141,7 +141,11 @@ configure_file(config/build_config.hpp.in ${CMAKE_BINARY_DIR}/generated/gadfly/b
 
 add_library(gadfly_options INTERFACE)
 target_include_directories(gadfly_options INTERFACE ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
-target_compile_options(gadfly_options INTERFACE -Wall -Wextra -Wno-unused-parameter)
+# -fopenmp-simd: the "#pragma omp simd" loops (e.g. the gravity interaction lists) vectorise
+# their reductions; no OpenMP runtime. -fno-math-errno: sqrt need not set errno (nothing reads
+# it), so loops with sqrt vectorise instead of calling libm per element.
+target_compile_options(gadfly_options INTERFACE -Wall -Wextra -Wno-unused-parameter -fopenmp-simd
+                                                -fno-math-errno)
 if(GADFLY_NATIVE AND NOT GADFLY_SANITIZE)
   target_compile_options(gadfly_options INTERFACE -march=native)
 endif()

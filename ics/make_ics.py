@@ -2,8 +2,8 @@
 """Write gadfly initial conditions: ``python3 ics/make_ics.py SUBCOMMAND [options]``.
 
 Subcommands: lattice, perturbed-lattice, plummer, sod, sedov, kh, soundwave, toro123, noh,
-coldflow, deepbins, and the self-gravity set glass, cold-sphere, evrard, plummer-nbody
-(``--help`` on each).
+coldflow, deepbins, the self-gravity set glass, cold-sphere, evrard, plummer-nbody, and
+nfw-gas, nfw-live, rayleigh-taylor (``--help`` on each).
 The generators live in the ``gadfly_ics`` package next to this script.
 """
 

@@ -7,6 +7,7 @@ Example::
     python3 ics/make_ics.py plummer --npart 20000 --num-files 4 -o plummer
     python3 ics/make_ics.py evrard --npart 30000 --hsml -o evrard      # self-gravity, G = 1
     python3 ics/make_ics.py nfw-gas --npart 20000 -o nfw               # static NFW halo
+    python3 ics/make_ics.py nfw-live --npart-gas 20000 --npart-dm 20000 -o nfw_live  # live halo
     python3 ics/make_ics.py rayleigh-taylor --nx 64 --ny 128 -o rt     # 2D, frozen walls
 """
 
@@ -188,6 +189,20 @@ def build_parser() -> argparse.ArgumentParser:
                    help="equilibrium in the halo plus the gas's own mass (SelfGravityOn 1)")
     p.add_argument("--seed", type=int, default=42, help="random seed (default 42)")
     _common(p, "nfw_gas")
+    p = sub.add_parser("nfw-live", help="live NFW halo (Eddington f(E), exponential cut-off "
+                                        "beyond r_200) + hydrostatic gas sphere (numerics.md "
+                                        "8.9; run with SelfGravityOn 1, no external potential)")
+    p.add_argument("--npart-gas", type=int, default=20000,
+                   help="approximate gas particles (default 20000; 0: the DM halo alone)")
+    p.add_argument("--npart-dm", type=int, default=20000, help="DM particles (default 20000)")
+    p.add_argument("--c", type=number, default=5.0, help="NFW concentration (default 5)")
+    p.add_argument("--fb", type=number, default=0.15, help="gas fraction f_b (default 0.15)")
+    p.add_argument("--rmax", type=number, default=2.0,
+                   help="gas truncation radius in r_200 (default 2)")
+    p.add_argument("--r-decay", type=number, default=0.1,
+                   help="decay length of the DM cut-off beyond r_200, in r_200 (default 0.1)")
+    p.add_argument("--seed", type=int, default=42, help="random seed (default 42)")
+    _common(p, "nfw_live")
     p = sub.add_parser("rayleigh-taylor", help="2D Rayleigh-Taylor set-up with frozen walls "
                                                "(numerics.md 8.7; ExternalAcceleration 0 -0.5 0)")
     p.add_argument("--nx", type=int, default=64, help="particles across the light fluid (64)")
@@ -227,6 +242,11 @@ def make(args: argparse.Namespace) -> ICs:
         return nfw_gas_sphere_ics(npart=args.npart, c=args.c, f_b=args.fb,
                                   r_max_over_r200=args.rmax, self_gravity=args.self_gravity,
                                   seed=args.seed)
+    if c == "nfw-live":
+        from .nfw_live import nfw_live_ics
+        return nfw_live_ics(npart_gas=args.npart_gas, npart_dm=args.npart_dm, c=args.c,
+                            f_b=args.fb, r_max_over_r200=args.rmax, r_decay=args.r_decay,
+                            seed=args.seed)
     if c == "rayleigh-taylor":
         from .rayleigh_taylor import rayleigh_taylor_ics
         return rayleigh_taylor_ics(nx=args.nx, ny=args.ny)

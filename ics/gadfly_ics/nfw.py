@@ -43,7 +43,7 @@ masses M_g(<r_max) / N; v = 0.
 from __future__ import annotations
 
 import math
-from typing import Dict, Optional
+from typing import Callable, Dict, Optional, Tuple
 
 import numpy as np
 from scipy.integrate import quad
@@ -69,16 +69,24 @@ def nfw_m(x):
 
 
 class NfwGasSphere:
-    """Analytic profiles of the hydrostatic gas sphere (module docstring); r may be arrays."""
+    """Analytic profiles of the hydrostatic gas sphere (module docstring); r may be arrays.
+
+    ``halo_mass`` (optional): M(<r) of the collisionless halo the gas sits in, a vectorised
+    callable, instead of the NFW M_NFW(<r) (the live halo of :mod:`.nfw_live` passes its
+    truncated profile); it needs ``self_gravity`` (the live gas gravitates too).
+    """
 
     def __init__(self, m200: float = 1.0, c: float = 5.0, f_b: float = 0.15,
                  r_max_over_r200: float = 1.0, G: float = 1.0, self_gravity: bool = False,
-                 gamma: float = GAMMA):
+                 gamma: float = GAMMA, halo_mass: Optional[Callable] = None):
         if m200 <= 0 or c <= 0 or not 0 < f_b < 1 or r_max_over_r200 <= 0 or G <= 0:
             raise ValueError("need m200 > 0, c > 0, 0 < f_b < 1, r_max > 0, G > 0")
+        if halo_mass is not None and not self_gravity:
+            raise ValueError("a live halo (halo_mass) needs self_gravity")
         self.m200, self.c, self.f_b, self.G = float(m200), float(c), float(f_b), float(G)
         self.gamma = float(gamma)
         self.self_gravity = bool(self_gravity)
+        self.halo_mass = halo_mass
         self.r200 = R200
         self.r_s = self.r200 / self.c
         self.r_max = float(r_max_over_r200) * self.r200
@@ -91,13 +99,16 @@ class NfwGasSphere:
 
     # -- density and mass
     def rho_nfw(self, r):
+        """Untruncated NFW density."""
         x = np.asarray(r, dtype=np.float64) / self.r_s
         return self.m200 / (4.0 * math.pi * self.r_s ** 3 * self.mc) / (x * (1.0 + x) ** 2)
 
     def mass_nfw(self, r):
+        """Untruncated NFW M(<r)."""
         return self.m200 * nfw_m(np.asarray(r, dtype=np.float64) / self.r_s) / self.mc
 
     def rho_gas(self, r):
+        """f_b rho_NFW inside r_max, 0 beyond."""
         r = np.asarray(r, dtype=np.float64)
         return np.where(r <= self.r_max, self.f_b * self.rho_nfw(r), 0.0)
 
@@ -106,8 +117,8 @@ class NfwGasSphere:
         return self.f_b * self.mass_nfw(np.minimum(np.asarray(r, dtype=np.float64), self.r_max))
 
     def mass_total(self, r):
-        """M(<r) that the gas feels: NFW alone, or NFW + gas with ``self_gravity``."""
-        m = self.mass_nfw(r)
+        """M(<r) that the gas feels: NFW (or ``halo_mass``) alone, or + gas with ``self_gravity``."""
+        m = self.mass_nfw(r) if self.halo_mass is None else self.halo_mass(r)
         return m + self.mass_gas(r) if self.self_gravity else m
 
     def gravity(self, r):
@@ -166,6 +177,7 @@ class NfwGasSphere:
         return x * self.r_s
 
     def info(self) -> Dict[str, object]:
+        """Parameters and derived figures for the ICs' info group."""
         return {"NfwM200": self.m200, "NfwR200": self.r200, "NfwConcentration": self.c,
                 "NfwScaleRadius": self.r_s, "BaryonFraction": self.f_b,
                 "TruncationRadius": self.r_max, "G": self.G, "Gamma": self.gamma,
@@ -214,6 +226,18 @@ def sound_speed(r, **halo):
     return nfw_gas_sphere(**halo).sound_speed(r)
 
 
+def gas_sphere_fields(model: NfwGasSphere, npart: int, seed: int = 42,
+                      iterations: int = DEFAULT_GLASS_ITERATIONS,
+                      glass_max: int = DEFAULT_GLASS_MAX) -> Tuple[Dict[str, np.ndarray], Dict]:
+    """Gas fields of about ``npart`` equal masses from a radially remapped glass, and metadata."""
+    pos, meta = glass_sphere(npart, 1.0, seed, iterations, glass_max)
+    r_u = np.sqrt((pos ** 2).sum(axis=1))
+    r = model.radius_of_mass_fraction(r_u ** 3)
+    pos = pos * (r / np.maximum(r_u, 1e-300))[:, None]
+    m = float(model.mass_gas(model.r_max)) / len(pos)
+    return gas_fields(pos, m, model.u(r), density=model.rho_gas(r)), meta
+
+
 def nfw_gas_sphere_ics(npart: int = 20000, m200: float = 1.0, c: float = 5.0, f_b: float = 0.15,
                        r_max_over_r200: float = 1.0, G: float = 1.0, self_gravity: bool = False,
                        seed: int = 42, iterations: int = DEFAULT_GLASS_ITERATIONS,
@@ -224,13 +248,8 @@ def nfw_gas_sphere_ics(npart: int = 20000, m200: float = 1.0, c: float = 5.0, f_
     the edge state and the sound-crossing time.
     """
     model = nfw_gas_sphere(m200, c, f_b, r_max_over_r200, G, self_gravity)
-    pos, meta = glass_sphere(npart, 1.0, seed, iterations, glass_max)
-    r_u = np.sqrt((pos ** 2).sum(axis=1))
-    r = model.radius_of_mass_fraction(r_u ** 3)
-    pos = pos * (r / np.maximum(r_u, 1e-300))[:, None]
-    n = len(pos)
-    m = float(model.mass_gas(model.r_max)) / n
-    fields = gas_fields(pos, m, model.u(r), density=model.rho_gas(r))
-    info = {"Generator": "nfw-gas-sphere", "NPart": n, "ParticleMass": m, "Seed": seed,
-            **model.info(), **meta}
+    fields, meta = gas_sphere_fields(model, npart, seed, iterations, glass_max)
+    n = len(fields["Masses"])
+    info = {"Generator": "nfw-gas-sphere", "NPart": n, "ParticleMass": float(fields["Masses"][0]),
+            "Seed": seed, **model.info(), **meta}
     return ICs(dim=3, box=np.zeros(3), particles={0: fields}, info=info)

@@ -13,6 +13,7 @@
 #include "gadfly/gravity/softening.hpp"
 #include "gadfly/mpi/import_export.hpp"
 #include "gadfly/tree/morton.hpp"
+#include "interactions.hpp"
 
 namespace gadfly::gravity {
 namespace {
@@ -154,46 +155,34 @@ struct RootRecord {
   Cell cell;
 };
 
-struct Query {
-  Vec3 pos;
-  double h;      // spline support of the target
-  double a_old;  // |a| of the last step (relative criterion; 0: geometric)
-  double xi;     // as Source::xi
-  double mass;
-  ParticleId id;
-  int home;
+/// The targets of one walk: the active particles of a leaf of the global tree (every particle
+/// of a leaf shares its walk). Opening decisions use the group's bounding box, the smallest
+/// |a_old| and the largest support of its members, so they do not depend on the rank count;
+/// a group of one particle decides exactly as that particle would alone.
+struct Group {
+  Vec3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  double a_min = HUGE_VAL;  // 0: a member has no |a_old|: geometric criterion
+  double h_max = 0;
+  void add(const Vec3& x, double a_old, double h) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], x[a]);
+      hi[a] = std::max(hi[a], x[a]);
+    }
+    a_min = std::min(a_min, a_old);
+    h_max = std::max(h_max, h);
+  }
 };
 
-/// Softened terms of one particle pair (a = -G m x f, phi = G m p; the pair correction of
-/// adaptive softening in c, a += G c x / r): the larger support, or for two adaptive gas
-/// particles the mean of both kernels and PM07's correction (adaptive_softening.hpp).
-inline void pair_terms(const Query& q, const Source& src, double r2, double& f, double& p,
-                       double& c) {
-  c = 0;
-  if (q.xi >= 0 && src.xi >= 0) {
-    double f2, p2;
-    if (r2 > 0) {
-      softened_pair(r2, q.h, f, p);
-      softened_pair(r2, src.h, f2, p2);
-      const double r = std::sqrt(r2);
-      c = adaptive_pair_correction(r, q.xi, q.h, src.xi, src.h, q.mass) / r;
-    } else {
-      f = f2 = 0;
-      p = softened_potential_at_zero(q.h);
-      p2 = softened_potential_at_zero(src.h);
-    }
-    f = 0.5 * (f + f2);
-    p = 0.5 * (p + p2);
-    return;
-  }
-  const double h = std::max(q.h, src.h);
-  if (r2 > 0) {
-    softened_pair(r2, h, f, p);
-  } else {
-    f = 0;
-    p = softened_potential_at_zero(h);
-  }
-}
+struct Query {
+  Vec3 pos;
+  double h;   // spline support of the target
+  double xi;  // as Source::xi
+  double mass;
+  ParticleId id;
+  Group g;             // the target's group
+  std::int64_t group;  // its key, unique on the home rank
+  int home;
+};
 struct Result {
   Vec3 acc{0, 0, 0};
   double pot = 0;
@@ -213,9 +202,16 @@ class Tree {
     share_leaves_and_roots();
   }
 
-  /// Walk for query q: home (the query's own rank) or remote; route: only collect the ranks
-  /// of local roots to open (into ranks).
-  void walk(const Query& q, Result& res, std::vector<int>* ranks) const;
+  /// Walk for the group of query q into list L: home (the query's own rank) or remote; with
+  /// ranks: only collect the ranks of the local roots to open.
+  void walk(const Query& q, detail::InteractionList* L, std::vector<int>* ranks) const;
+
+  /// The group of every target (its key and geometry; collective: groups in leaves shared by
+  /// several ranks are reduced over the ranks).
+  void make_groups(const std::vector<std::size_t>& targets, const std::vector<double>& a_old,
+                   std::vector<std::int64_t>& key, std::vector<Group>& geometry) const;
+  /// Evaluate target q against the list of its group.
+  void evaluate(const Query& q, const detail::InteractionList& L, Result& res) const;
 
  private:
   void build_cube(const particles::ParticleStore& p);
@@ -229,65 +225,39 @@ class Tree {
   void share_leaves_and_roots();
   std::int32_t build_subtree(std::uint32_t begin, std::uint32_t end);
 
-  bool must_open(const Query& q, const Moments& m, const Cell& c) const {
-    const Vec3 dx{q.pos[0] - m.com[0], q.pos[1] - m.com[1], q.pos[2] - m.com[2]};
-    const double r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-    // Inside the node's cube enlarged by 10 % per side (GADGET's 0.6 l rule, numerics.md 6.2).
+  /// Whether the group must open a node: the criteria of numerics.md 6.2 for the member
+  /// nearest to the node (for a group of one, the particle's own criteria).
+  bool must_open(const Group& g, const Moments& m, const Cell& c) const {
+    // Some member inside the node's cube enlarged by 10 % per side (GADGET's 0.6 l rule).
     const double reach = 0.6 * c.side;
-    if (std::fabs(q.pos[0] - c.center[0]) < reach && std::fabs(q.pos[1] - c.center[1]) < reach &&
-        std::fabs(q.pos[2] - c.center[2]) < reach)
-      return true;
-    // A node within the softening of the target or of its own particles is opened.
-    const double hs = std::max(q.h, m.hmax);
+    bool inside = true;
+    double r2 = 0;  // from the centre of mass to the group's box
+    for (int a = 0; a < 3; ++a) {
+      inside = inside && g.lo[a] < c.center[a] + reach && g.hi[a] > c.center[a] - reach;
+      const double d = std::max({0.0, g.lo[a] - m.com[a], m.com[a] - g.hi[a]});
+      r2 += d * d;
+    }
+    if (inside) return true;
+    // A node within the softening of a member or of its own particles is opened.
+    const double hs = std::max(g.h_max, m.hmax);
     if (r2 < hs * hs) return true;
     const double l2 = c.side * c.side;
-    if (s_.opening == Opening::Relative && q.a_old > 0)
-      return s_.G * m.mass * l2 > s_.alpha * q.a_old * r2 * r2;  // G M l^2 / r^4 > alpha |a|
+    if (s_.opening == Opening::Relative && g.a_min > 0)
+      return s_.G * m.mass * l2 > s_.alpha * g.a_min * r2 * r2;  // G M l^2 / r^4 > alpha |a|
     return l2 > s_.theta * s_.theta * r2;                        // l / r > theta
   }
 
-  void add_node(const Query& q, const Moments& m, Result& res) const {
-    const Vec3 x{q.pos[0] - m.com[0], q.pos[1] - m.com[1], q.pos[2] - m.com[2]};
-    const double r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-    const double rinv = 1.0 / std::sqrt(r2);
-    const double rinv2 = rinv * rinv;
-    const double rinv3 = rinv * rinv2;
-    double f = m.mass * rinv3;  // monopole: a = -G M x / r^3, phi = -G M / r
-    double pot = -m.mass * rinv;
-    Vec3 qx{0, 0, 0};
-    if (s_.quadrupole) {
-      // phi_Q = -G/2 x.Q.x / r^5; a_Q = G [Q x / r^5 - 5/2 (x.Q.x) x / r^7].
-      const Sym3& Q = m.quad;
-      qx = {Q[0] * x[0] + Q[3] * x[1] + Q[4] * x[2], Q[3] * x[0] + Q[1] * x[1] + Q[5] * x[2],
-            Q[4] * x[0] + Q[5] * x[1] + Q[2] * x[2]};
-      const double xqx = x[0] * qx[0] + x[1] * qx[1] + x[2] * qx[2];
-      const double rinv5 = rinv3 * rinv2;
-      pot -= 0.5 * xqx * rinv5;
-      f += 2.5 * xqx * rinv5 * rinv2;
-      for (int a = 0; a < 3; ++a) qx[a] *= rinv5;
-    }
-    for (int a = 0; a < 3; ++a) res.acc[a] += s_.G * (qx[a] - f * x[a]);
-    res.pot += s_.G * pot;
-    ++res.nodes;
+  static void add_source(const Source& src, detail::InteractionList& L) {
+    L.add_particle(src.pos, src.mass, src.h, src.xi, src.id);
   }
 
-  void add_particle(const Query& q, const Source& src, Result& res) const {
-    if (src.id == q.id) return;
-    const Vec3 x{q.pos[0] - src.pos[0], q.pos[1] - src.pos[1], q.pos[2] - src.pos[2]};
-    const double r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-    double f, pot, c;
-    pair_terms(q, src, r2, f, pot, c);
-    for (int a = 0; a < 3; ++a) res.acc[a] += s_.G * (c - src.mass * f) * x[a];
-    res.pot += s_.G * src.mass * pot;
-    ++res.particles;
-  }
-
-  void walk_local(const Query& q, std::int32_t root, Result& res) const;
+  void walk_local(const Group& g, std::int32_t root, detail::InteractionList& L) const;
 
   const mpi::Communicator& comm_;
   TreeSettings s_;
   Cube cube_;
-  std::vector<Source> local_;   // local particles in key order
+  std::vector<Source> local_;         // local particles in key order
+  std::vector<std::uint32_t> order_;  // local_[k] is particle order_[k] of the store
   std::vector<Source> shared_;  // particles of shared leaves, all ranks, in key order per leaf
   std::vector<TopNode> top_;
   std::vector<LocalNode> nodes_;
@@ -310,14 +280,19 @@ void Tree::build_cube(const particles::ParticleStore& p) {
 
 void Tree::sort_local(const particles::ParticleStore& p, const std::vector<double>& h_soft,
                       const std::vector<double>* xi) {
-  local_.resize(p.size());
+  std::vector<Source> unsorted(p.size());
   for (std::size_t i = 0; i < p.size(); ++i)
-    local_[i] = {
+    unsorted[i] = {
         p.pos[i], p.mass[i], h_soft[i], xi ? (*xi)[i] : -1.0, p.id[i], cube_.key_of(p.pos[i])};
   // (key, ID): the same order on any number of ranks.
-  std::sort(local_.begin(), local_.end(), [](const Source& a, const Source& b) {
-    return a.key < b.key || (a.key == b.key && a.id < b.id);
+  order_.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) order_[i] = std::uint32_t(i);
+  std::sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) {
+    const Source &x = unsorted[a], &y = unsorted[b];
+    return x.key < y.key || (x.key == y.key && x.id < y.id);
   });
+  local_.resize(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k) local_[k] = unsorted[order_[k]];
 }
 
 void Tree::refine_top() {
@@ -500,15 +475,15 @@ void Tree::share_leaves_and_roots() {
   }
 }
 
-void Tree::walk_local(const Query& q, std::int32_t root, Result& res) const {
+void Tree::walk_local(const Group& g, std::int32_t root, detail::InteractionList& L) const {
   const std::int32_t end = nodes_[root].next;
   for (std::int32_t i = root; i < end;) {
     const LocalNode& nd = nodes_[i];
-    if (!must_open(q, nd.m, nd.cell)) {
-      add_node(q, nd.m, res);
+    if (!must_open(g, nd.m, nd.cell)) {
+      L.add_node(nd.m.mass, nd.m.com, nd.m.quad);
       i = nd.next;
     } else if (nd.leaf) {
-      for (std::uint32_t k = nd.begin; k < nd.end; ++k) add_particle(q, local_[k], res);
+      for (std::uint32_t k = nd.begin; k < nd.end; ++k) add_source(local_[k], L);
       i = nd.next;
     } else {
       ++i;
@@ -516,7 +491,7 @@ void Tree::walk_local(const Query& q, std::int32_t root, Result& res) const {
   }
 }
 
-void Tree::walk(const Query& q, Result& res, std::vector<int>* ranks) const {
+void Tree::walk(const Query& q, detail::InteractionList* L, std::vector<int>* ranks) const {
   if (top_.empty()) return;
   const int me = comm_.rank();
   const bool home = q.home == me;
@@ -525,8 +500,8 @@ void Tree::walk(const Query& q, Result& res, std::vector<int>* ranks) const {
   while (!stack.empty()) {
     const TopNode& nd = top_[stack.back()];
     stack.pop_back();
-    if (!must_open(q, nd.m, nd.cell)) {
-      if (home && !ranks) add_node(q, nd.m, res);
+    if (!must_open(q.g, nd.m, nd.cell)) {
+      if (home && !ranks) L->add_node(nd.m.mass, nd.m.com, nd.m.quad);
       continue;
     }
     switch (nd.kind) {
@@ -536,13 +511,13 @@ void Tree::walk(const Query& q, Result& res, std::vector<int>* ranks) const {
       case TopKind::SharedLeaf:
         if (home && !ranks)
           for (std::uint32_t k = nd.shared_begin; k < nd.shared_end; ++k)
-            add_particle(q, shared_[k], res);
+            add_source(shared_[k], *L);
         break;
       case TopKind::LocalRoot:
         if (ranks) {
           if (nd.owner != me) ranks->push_back(nd.owner);
         } else if (nd.owner == me) {
-          walk_local(q, nd.local, res);
+          walk_local(q.g, nd.local, *L);
         }
         break;
     }
@@ -551,6 +526,96 @@ void Tree::walk(const Query& q, Result& res, std::vector<int>* ranks) const {
     std::sort(ranks->begin(), ranks->end());
     ranks->erase(std::unique(ranks->begin(), ranks->end()), ranks->end());
   }
+}
+
+void Tree::make_groups(const std::vector<std::size_t>& targets, const std::vector<double>& a_old,
+                       std::vector<std::int64_t>& key, std::vector<Group>& geometry) const {
+  // The group of every local particle: the largest node of the global tree with at most
+  // group_size particles (or a leaf), a node of the local subtrees (key >= 0) or of the top
+  // (key -1 - its top index; its members may live on several ranks).
+  const long long group_size = std::max(s_.group_size, 1);
+  std::vector<std::int64_t> leaf(local_.size(), 0);
+  auto mark_subtree = [&](std::int32_t root) {
+    const std::int32_t end = nodes_[root].next;
+    for (std::int32_t i = root; i < end;) {
+      const LocalNode& nd = nodes_[i];
+      if (nd.leaf || nd.end - nd.begin <= group_size) {
+        for (std::uint32_t k = nd.begin; k < nd.end; ++k) leaf[k] = i;
+        i = nd.next;
+      } else {
+        ++i;
+      }
+    }
+  };
+  std::vector<int> shared_slot(top_.size(), -1);
+  int n_shared = 0;
+  std::vector<int> stack;
+  if (!top_.empty()) stack.push_back(0);
+  while (!stack.empty()) {
+    const int t = stack.back();
+    stack.pop_back();
+    const TopNode& nd = top_[t];
+    if (nd.count <= group_size || nd.kind == TopKind::SharedLeaf) {
+      shared_slot[t] = n_shared++;
+      const auto r = local_range(nd.level, nd.prefix);
+      for (std::uint32_t k = r.first; k < r.second; ++k) leaf[k] = -1 - std::int64_t(t);
+    } else if (nd.kind == TopKind::Internal) {
+      for (int c = nd.num_children - 1; c >= 0; --c) stack.push_back(nd.first_child + c);
+    } else if (nd.owner == comm_.rank()) {
+      mark_subtree(nd.local);
+    }
+  }
+  std::vector<std::uint32_t> position(local_.size());
+  for (std::size_t k = 0; k < order_.size(); ++k) position[order_[k]] = std::uint32_t(k);
+  std::vector<Group> local_groups(nodes_.size());
+  // Top groups: lo, -hi, a_min, -h_max of the members on this rank, then minimised over all.
+  std::vector<double> shared(8 * std::size_t(n_shared), HUGE_VAL);
+  key.resize(targets.size());
+  for (std::size_t t = 0; t < targets.size(); ++t) {
+    const std::uint32_t k = position[targets[t]];
+    const Source& src = local_[k];
+    key[t] = leaf[k];
+    if (leaf[k] >= 0) {
+      local_groups[std::size_t(leaf[k])].add(src.pos, a_old[targets[t]], src.h);
+      continue;
+    }
+    double* g = &shared[8 * std::size_t(shared_slot[std::size_t(-1 - leaf[k])])];
+    for (int a = 0; a < 3; ++a) {
+      g[a] = std::min(g[a], src.pos[a]);
+      g[3 + a] = std::min(g[3 + a], -src.pos[a]);
+    }
+    g[6] = std::min(g[6], a_old[targets[t]]);
+    g[7] = std::min(g[7], -src.h);
+  }
+  if (n_shared > 0) comm_.allreduce(shared.data(), int(shared.size()), mpi::Op::Min);
+  geometry.resize(targets.size());
+  for (std::size_t t = 0; t < targets.size(); ++t) {
+    if (key[t] >= 0) {
+      geometry[t] = local_groups[std::size_t(key[t])];
+      continue;
+    }
+    const double* g = &shared[8 * std::size_t(shared_slot[std::size_t(-1 - key[t])])];
+    Group& out = geometry[t];
+    for (int a = 0; a < 3; ++a) {
+      out.lo[a] = g[a];
+      out.hi[a] = -g[3 + a];
+    }
+    out.a_min = g[6];
+    out.h_max = -g[7];
+  }
+}
+
+void Tree::evaluate(const Query& q, const detail::InteractionList& L, Result& res) const {
+  const detail::Sums n =
+      s_.quadrupole ? detail::node_terms<true>(L, q.pos) : detail::node_terms<false>(L, q.pos);
+  const detail::Sums p = q.xi >= 0
+                             ? detail::adaptive_particle_terms(L, q.pos, q.h, q.xi, q.mass, q.id)
+                             : detail::particle_terms(L, q.pos, q.h, q.id);
+  res.acc = {s_.G * (n.ax + p.ax), s_.G * (n.ay + p.ay), s_.G * (n.az + p.az)};
+  res.pot = s_.G * (n.pot + p.pot);
+  res.nodes = static_cast<long long>(L.nm.size());
+  res.particles = static_cast<long long>(L.pid.size()) -
+                  static_cast<long long>(std::count(L.pid.begin(), L.pid.end(), q.id));
 }
 
 }  // namespace
@@ -566,25 +631,57 @@ GravityStats compute_tree_gravity(const mpi::Communicator& comm, particles::Part
   const auto t1 = std::chrono::steady_clock::now();
   st.build_seconds = std::chrono::duration<double>(t1 - t0).count();
   const int me = comm.rank();
+  // Groups: the targets of one leaf share one walk and one interaction list; they are visited
+  // together (sorted by group), and each list is built once per rank that evaluates it.
+  std::vector<std::int64_t> key;
+  std::vector<Group> geometry;
+  tree.make_groups(targets, a_old, key, geometry);
+  std::vector<std::size_t> order(targets.size());
+  for (std::size_t t = 0; t < order.size(); ++t) order[t] = t;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+  std::vector<std::size_t> sorted(targets.size());
+  std::vector<std::size_t> slot(p.size());
+  for (std::size_t t = 0; t < order.size(); ++t) {
+    sorted[t] = targets[order[t]];
+    slot[sorted[t]] = order[t];
+  }
   for (std::size_t i : targets) {
     p.acc_grav[i] = {0, 0, 0};
     p.potential[i] = 0;
   }
   long long counts[4] = {static_cast<long long>(targets.size()), 0, 0, 0};
+  detail::InteractionList list;
+  int list_home = -1;
+  std::int64_t list_group = 0, route_group = 0;
+  bool route_cached = false;
+  std::vector<int> route_ranks;
   mpi::import_export_routed<Query, Result>(
-      comm, targets,
+      comm, sorted,
       [&](std::size_t i) {
-        return Query{p.pos[i], h_soft[i], a_old[i], xi ? (*xi)[i] : -1.0, p.mass[i], p.id[i], me};
+        const std::size_t t = slot[i];
+        return Query{p.pos[i], h_soft[i], xi ? (*xi)[i] : -1.0, p.mass[i], p.id[i], geometry[t],
+                     key[t],   me};
       },
       [&](const Query& q, std::vector<int>& ranks) {
-        ranks.clear();
-        Result unused;
-        tree.walk(q, unused, &ranks);
+        if (!route_cached || q.group != route_group) {
+          route_ranks.clear();
+          tree.walk(q, nullptr, &route_ranks);
+          route_group = q.group;
+          route_cached = true;
+        }
+        ranks = route_ranks;
         counts[3] += static_cast<long long>(ranks.size());
       },
       [&](const Query& q) {
+        if (q.home != list_home || q.group != list_group) {
+          list.clear();
+          tree.walk(q, &list, nullptr);
+          list_home = q.home;
+          list_group = q.group;
+        }
         Result r;
-        tree.walk(q, r, nullptr);
+        tree.evaluate(q, list, r);
         return r;
       },
       [&](std::size_t i, const Result& r) {
@@ -614,13 +711,13 @@ void direct_gravity(const mpi::Communicator& comm, const particles::ParticleStor
   pot.assign(targets.size(), 0);
   for (std::size_t k = 0; k < targets.size(); ++k) {
     const std::size_t i = targets[k];
-    const Query q{p.pos[i], h_soft[i], 0, xi ? (*xi)[i] : -1.0, p.mass[i], p.id[i], 0};
+    const double xi_i = xi ? (*xi)[i] : -1.0;
     for (const Source& s : all) {
       if (s.id == p.id[i]) continue;
       const Vec3 x{p.pos[i][0] - s.pos[0], p.pos[i][1] - s.pos[1], p.pos[i][2] - s.pos[2]};
       const double r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
       double f, ph, c;
-      pair_terms(q, s, r2, f, ph, c);
+      detail::pair_terms(h_soft[i], xi_i, p.mass[i], s.h, s.xi, r2, f, ph, c);
       for (int a = 0; a < 3; ++a) acc[k][a] += G * (c - s.mass * f) * x[a];
       pot[k] += G * s.mass * ph;
     }

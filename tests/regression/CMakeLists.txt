@@ -134,13 +134,11 @@ foreach(scheme sph mfm)
 endforeach()
 # Evrard collapse: 3e4 particles to t = 0.8 (profiles) in the default suite, 1e5 to t = 3
 # (energy through the bounce) and adaptive gas softening on request.
-# MFM's energy drifts on individual steps under self-gravity: its 1 % target is a known failure.
 foreach(scheme sph mfm)
   set(exe $<TARGET_FILE:gadfly>)
   set(extra)
   if(scheme STREQUAL "mfm")
     set(exe ${CMAKE_SOURCE_DIR}/build/mfm/gadfly)
-    set(extra --energy-known-failure)
   endif()
   set(summary ${CMAKE_CURRENT_BINARY_DIR}/evrard_${scheme}.json)
   gadfly_regression(NAME regression.gravity.evrard.${scheme} SCRIPT evrard.py NP 2 TIMEOUT 3600
@@ -155,10 +153,11 @@ foreach(scheme sph mfm)
                     LABELS slow TIMEOUT 3600 EXE ${exe}
                     ARGS --np 2 --adaptive-softening ${extra})
 endforeach()
+# GADGET-4 reaches 0.2 % to t = 3 with 7,208 particles; MFM here 2.7e-4 and SPH 1.3e-4 by t = 0.8.
 gadfly_summary_check(NAME regression.gravity.evrard.mfm.energy
                      SUMMARIES ${CMAKE_CURRENT_BINARY_DIR}/evrard_mfm.json
-                     ASSERTS "energy_rel<=0.002"  # GADGET-4: 0.2 % to t = 3; SPH here 1.3e-4 by 0.8
-                     LABELS "regression;known-failure" FIXTURES evrard_mfm)
+                     ASSERTS "energy_rel<=0.002"
+                     LABELS "regression" FIXTURES evrard_mfm)
 # Gas sphere in hydrostatic equilibrium in a static NFW halo (numerics.md 8.9), 2e4 particles
 # truncated at 2 r_200 and checked inside 0.8 r_200 (the edge expands into vacuum from the start),
 # 5 central sound-crossing times; on request (slow: ~4 min each on 2 cores). MFM misses the 5 %
@@ -181,6 +180,25 @@ gadfly_summary_check(NAME regression.gravity.nfw_static.mfm.profiles
                      SUMMARIES ${CMAKE_CURRENT_BINARY_DIR}/nfw_mfm.json
                      ASSERTS "rho_dev<=0.05" "K_dev<=0.05"
                      LABELS "slow;known-failure" FIXTURES nfw_mfm)
+# Live NFW halo (make_ics.py nfw-live: Eddington f(E), exponential cut-off beyond r_200) with the
+# gas sphere of nfw_static, SelfGravityOn 1, no external potential (numerics.md 8.9): 2e4 gas +
+# 2e4 DM, 5 t_sc; the DM halo alone for 5 t_dyn(r_s); with adaptive gas softening; on request
+# (slow: ~5-15 min each on 2 cores).
+gadfly_regression(NAME regression.gravity.nfw_live.dm SCRIPT nfw_hydrostatic.py NP 2
+                  LABELS slow TIMEOUT 1800 ARGS --live --dm-only --np 2)
+foreach(scheme sph mfm)
+  set(exe $<TARGET_FILE:gadfly>)
+  if(scheme STREQUAL "mfm")
+    set(exe ${CMAKE_SOURCE_DIR}/build/mfm/gadfly)
+  endif()
+  gadfly_regression(NAME regression.gravity.nfw_live.${scheme} SCRIPT nfw_hydrostatic.py NP 2
+                    LABELS slow TIMEOUT 3600 EXE ${exe}
+                    ARGS --case ${scheme} --np 2 --live --r-max 2 --r-out 0.4
+                         --summary ${CMAKE_CURRENT_BINARY_DIR}/nfw_live_${scheme}.json)
+  gadfly_regression(NAME regression.gravity.nfw_live.${scheme}.adaptive SCRIPT nfw_hydrostatic.py
+                    NP 2 LABELS slow TIMEOUT 3600 EXE ${exe}
+                    ARGS --case ${scheme} --np 2 --live --adaptive-softening --r-max 2 --r-out 0.4)
+endforeach()
 # Rayleigh-Taylor in a constant field with frozen walls (numerics.md 8.7), 2D builds: 64 x 128 for
 # MFM and SPH and the 128 x 256 MFM run with the 5 % convergence of the bubble tip at t = 2; on
 # request (slow: ~5 min each at 64 x 128, ~1 h at 128 x 256 on 2 cores).

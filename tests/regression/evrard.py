@@ -9,11 +9,9 @@ The build given by --gadfly decides the scheme.
 Asserted:
 
 * exit 0; E = K + U + W of energy.txt conserved to 1 % up to t-end (issue 11; GADGET-4 reaches
-  0.2 % with 7,208 particles), on the rows at full sync points (the snapshot times). MFM misses
-  this today: its energy drifts on individual time steps under self-gravity (0.92 % by t = 0.8
-  with 3e4 particles, growing; 6e-5 by t = 0.4 on one global step), so with
-  --energy-known-failure the 1 % target goes to --summary for a known-failure check and the
-  run asserts only 2 % (no blow-up);
+  0.2 % with 7,208 particles), on the rows at full sync points (the snapshot times). With 3e4
+  particles by t = 0.8: SPH 1.3e-4, MFM 2.7e-4 (9.2e-3 before its gravity kick was measured
+  from the synchronised velocity, mfm_hooks.hpp); --summary writes it for a tighter check;
 * the t = 0.8 profiles against the 1D PPM reference of Steinmetz & Mueller (1993), as GIZMO and
   SWIFT distribute it (tests/regression/data/evrard_exact_t0.8.txt), in 20 log-spaced radial
   bins on 0.05 < r < 0.7 (outside ~2 softening lengths, inside the outer edge), leaving out
@@ -79,8 +77,6 @@ def main() -> None:
     ap.add_argument("--t-end", type=float, default=0.8)
     ap.add_argument("--np", type=int, default=2, dest="ranks")
     ap.add_argument("--summary", default="")
-    ap.add_argument("--energy-known-failure", action="store_true",
-                    help="the 1 %% energy target is a known failure (MFM): assert 2 %% here")
     ap.add_argument("--adaptive-softening", action="store_true",
                     help="AdaptiveGasSoftening 1: gas softening = kernel support (at least "
                          "2.8 eps), with the Price & Monaghan (2007) terms")
@@ -109,7 +105,7 @@ def main() -> None:
     e = np.atleast_2d(np.loadtxt(os.path.join(out, "energy.txt"), comments="#"))
     synced = [int(np.argmin(np.abs(e[:, 0] - t))) for t in times]
     de = float(np.max(np.abs(e[synced, 1] - e[0, 1])) / abs(e[0, 1]))
-    limit = 0.02 if args.energy_known_failure else 0.01
+    limit = 0.01
     c.check(de <= limit, f"|E - E0| / |E0| = {de:.2e} <= {limit:g} at the snapshot times "
                          f"(E0 = {e[0, 1]:.5f}, exact -0.61667 for the continuum)")
     k_max = int(np.argmax(e[:, 2]))

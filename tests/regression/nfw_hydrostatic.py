@@ -44,6 +44,28 @@ estimator bias in the steep outer profile, not the sampling.  With the edge move
 --r-max 2 --r-out 0.4 (checked range r_in = 0.40 < r < 0.8 r_200, not reached by the edge's
 rarefaction, r_rf = 1.34), SPH passes: rho within 0.87 %, K within 1.42 %, <v_r> 0.57 % of <c_s>
 (MFM not run in that set-up yet).
+
+--live: the halo is live (ics/gadfly_ics/nfw_live.py, ``make_ics.py nfw-live``): --npart-dm equal-
+mass DM particles (default 2e4) from an NFW halo with M_200 of DM inside r_200 and an exponential
+cut-off beyond (Kazantzidis et al. 2004, r_d = 0.1 r_200; 1.286 M_200 of DM in all), velocities
+from the isotropic f(E) of the Eddington (1916) inversion in the potential of DM + gas; the gas
+sphere as above in hydrostatic equilibrium in M_DM(<r) + M_g(<r).  SelfGravityOn 1, no external
+potential, eps = 0.002 for gas and DM (SofteningComovingClass0 and 1); radii about the shrinking-
+sphere centre of the DM (Power et al. 2003).  Checked on the gas as above; reported: the DM
+Lagrangian radii of 1-80 % of its mass and its shell masses (r > 3 eps), t_end against t = 0.
+--live --dm-only: the DM halo alone (its f(E) in its own potential), --t-end in dynamical times
+t_dyn = sqrt(r_s^3 / G M(<r_s)) = 0.199; asserted: the Lagrangian radii of 5-80 % of the mass
+within max(3 %, 3 sigma) of t = 0, sigma = sqrt(2 q (1 - q) / N) / (q d ln M / d ln r) the noise of
+the enclosed fraction q redrawn by phase mixing.  --adaptive-softening writes
+AdaptiveGasSoftening 1 (with --self-gravity or --live).
+
+Status (gadfly 896d010 + working tree, 2 ranks on a loaded 2-core machine): --live --dm-only,
+2e4 DM, 5 t_dyn: r_5..r_80 change -2.34..+0.07 % (1 sigma 0.7-2.8 %), shell masses at r > 3 eps
+within 1.8 sigma of t = 0, energy drift 5e-4, 262 s.  --live, SPH, 20010 gas + 2e4 DM, --r-max 2
+--r-out 0.4, 5 t_sc (t_sc = 0.207): passes, rho within 1.28 %, K within 2.23 %, <v_r> 1.10 % of
+<c_s> (worst bin 2.2 %); DM r_1, r_2, r_5 -4.7, -4.2, -3.7 % (1 sigma 5.6, 4.1, 2.8 %), r_10..r_80
+within 1.4 %; 809 s.  MFM, the same, 2 t_sc only (time): passes, rho 2.96 %, K 2.64 %, <v_r>
+1.23 % (worst bin 3.0 %); 412 s.
 """
 
 from __future__ import annotations
@@ -64,6 +86,9 @@ GAMMA = 5.0 / 3.0
 EPS = 0.002
 NBINS = 15
 TOL = 0.05
+DM_FRACTIONS = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 0.8]
+DM_BINS = 10
+DM_TOL = 0.03  # --dm-only: Lagrangian radii of 5-80 % of the mass within 3 %
 
 
 def build_scheme(gadfly: str) -> str:
@@ -74,19 +99,81 @@ def build_scheme(gadfly: str) -> str:
     return "unknown"
 
 
-def read(path: str):
+def read(path: str, centre=None):
+    """Gas of a snapshot with r, v_r (about ``centre``, default the origin), K and c_s."""
     with h5py.File(path, "r") as f:
         g = f["PartType0"]
         snap = {k: g[k][:] for k in ("Coordinates", "Velocities", "Masses", "Density",
                                       "InternalEnergy", "SmoothingLength")}
         snap["Time"] = float(f["Header"].attrs["Time"])
-    x = snap["Coordinates"]
+    x = snap["Coordinates"] - (0.0 if centre is None else centre)
     r = np.linalg.norm(x, axis=1)
     snap["r"] = r
     snap["vr"] = (x * snap["Velocities"]).sum(1) / np.maximum(r, 1e-300)
     snap["K"] = (GAMMA - 1) * snap["InternalEnergy"] * snap["Density"] ** (1 - GAMMA)
     snap["cs"] = np.sqrt(GAMMA * (GAMMA - 1) * snap["InternalEnergy"])
     return snap
+
+
+def read_dm(path: str):
+    """Dark matter (PartType1) of a snapshot: positions, velocities, masses and time."""
+    with h5py.File(path, "r") as f:
+        g = f["PartType1"]
+        return {"x": g["Coordinates"][:], "v": g["Velocities"][:], "m": g["Masses"][:],
+                "Time": float(f["Header"].attrs["Time"])}
+
+
+def shrinking_centre(x: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """Shrinking-sphere centre (Power et al. 2003): radius x 0.8 until < 1 % of the mass is left."""
+    c = (m[:, None] * x).sum(0) / m.sum()
+    r_c = float(np.percentile(np.linalg.norm(x - c, axis=1), 90))
+    while True:
+        sel = np.linalg.norm(x - c, axis=1) < r_c
+        if m[sel].sum() < 0.01 * m.sum() or sel.sum() < 100:
+            return c
+        c = (m[sel, None] * x[sel]).sum(0) / m[sel].sum()
+        r_c *= 0.8
+
+
+def dm_profile(c: Checker, d0, d1, halo, r_in: float, centres, assert_tol=None) -> float:
+    """Report (assert with ``assert_tol``) the DM Lagrangian radii and shell densities, t_end vs 0."""
+    from gadfly_py.gravity import lagrangian_radii
+    lr = [lagrangian_radii(d["x"], d["m"], DM_FRACTIONS, center=cc) for d, cc in zip((d0, d1), centres)]
+    dev = lr[1] / lr[0] - 1
+    # phase mixing redraws the mass inside r: binomial noise sqrt(2 q (1 - q) / N) of the
+    # enclosed fraction q, over q d ln M / d ln r (analytic) for the radius
+    q = np.array(DM_FRACTIONS)
+    slope = 4 * math.pi * lr[0] ** 3 * halo.dm.rho(lr[0]) / halo.dm.mass(lr[0])
+    sigma = np.sqrt(2 * q * (1 - q) / len(d0["m"])) / (q * slope)
+    c.figure("DM Lagrangian radii (fraction: r(0) -> r(t_end), change %, noise 1 sigma %): " +
+             ", ".join(f"({f:g}: {a:.4f} -> {b:.4f}, {100 * e:+.2f}, {100 * sg:.2f})"
+                       for f, a, b, e, sg in zip(DM_FRACTIONS, lr[0], lr[1], dev, sigma)))
+    outer = q >= 0.05
+    worst_lr = float(np.max(np.abs(dev[outer])))
+    if assert_tol is not None:
+        lim = np.maximum(assert_tol, 3 * sigma)
+        k = int(np.argmax(np.abs(dev) / lim * outer))
+        c.check(np.all(np.abs(dev[outer]) <= lim[outer]),
+                f"DM Lagrangian radii of 5-80 % of the mass within max({100 * assert_tol:g} %, "
+                f"3 sigma): worst r_{100 * q[k]:g} {100 * dev[k]:+.2f} % (limit {100 * lim[k]:.2f} %)")
+    edges = np.logspace(math.log10(r_in), math.log10(halo.dm.r200), DM_BINS + 1)
+    mid = np.sqrt(edges[1:] * edges[:-1])
+    m_a = np.diff(halo.dm.mass(edges))
+    counts = []
+    for d, cc in zip((d0, d1), centres):
+        r = np.linalg.norm(d["x"] - cc, axis=1)
+        counts.append(np.histogram(r, edges, weights=d["m"])[0])
+    n0 = np.maximum(counts[0] / d0["m"][0], 1)
+    c.figure(f"DM shell mass per bin, r > 3 eps = {r_in:.4f} (r, t = 0 vs analytic %, t_end vs "
+             "t = 0 %, Poisson 1 sigma %): " +
+             ", ".join(f"({mid[k]:.3f} {100 * (counts[0][k] / m_a[k] - 1):+.1f} "
+                       f"{100 * (counts[1][k] / counts[0][k] - 1):+.1f} {100 / math.sqrt(n0[k]):.1f})"
+                       for k in range(DM_BINS)))
+    dens = np.abs(counts[1] / counts[0] - 1)
+    c.figure(f"DM shell mass, max |t_end / t = 0 - 1| = {100 * float(np.max(dens)):.2f} % "
+             f"(bin r = {mid[int(np.argmax(dens))]:.3f}); max over bins of |dev| / sigma_Poisson "
+             f"= {float(np.max(dens * np.sqrt(n0 / 2))):.2f}")
+    return worst_lr
 
 
 def resolved_radius(s, eps: float) -> float:
@@ -130,6 +217,50 @@ def worst(a, b, sel=None):
     return (float(np.nanmax(d)), int(np.nanargmax(d))) if d.size else (float("nan"), -1)
 
 
+def run_dm_only(args, c_name: str) -> None:
+    """--live --dm-only: the DM halo alone in its own potential; Lagrangian radii asserted."""
+    from gadfly_ics import write_ics
+    from gadfly_ics.nfw_live import live_nfw_model, nfw_live_ics
+    halo = live_nfw_model(gas=False)
+    t_dyn = math.sqrt(halo.dm.r_s ** 3 / (halo.G * float(halo.dm.mass(halo.dm.r_s))))
+    t_end = args.t_end * t_dyn
+    work = fresh_dir(args.workdir)
+    ic = os.path.join(work, "nfw_dm")
+    ics = nfw_live_ics(0, args.npart_dm, seed=11)
+    write_ics(ics, ic)
+    out, listing = os.path.join(work, "output"), os.path.join(work, "outputs.txt")
+    with open(listing, "w") as f:
+        f.write(f"0\n{t_end:.17g}\n")
+    param = write_params(os.path.join(work, "nfw_dm.param"), {
+        "InitCondFile": ic, "OutputDir": out, "TimeBegin": 0.0, "TimeMax": t_end,
+        "OutputListOn": 1, "OutputListFilename": listing, "TimeBetStatistics": t_end / 10,
+        "SelfGravityOn": 1, "GravityConstantInternal": 1.0, "SofteningComovingClass1": EPS,
+        "ErrTolIntAccuracy": 0.025, "MaxSizeTimestep": t_dyn / 20})
+    t0 = time.time()
+    Runner(args).run_ok(args.ranks, [param], work, log=os.path.join(work, "gadfly.log"),
+                        timeout=1800)
+    wall = time.time() - t0
+    c = Checker(f"{c_name}: live NFW halo alone, {args.npart_dm} DM particles, {args.ranks} "
+                f"rank(s), to {args.t_end:g} t_dyn(r_s)")
+    c.figure(f"wall clock of the run {wall:.1f} s; t_dyn(r_s) = sqrt(r_s^3 / G M(<r_s)) = "
+             f"{t_dyn:.4f}, orbital period at r_s {2 * math.pi * t_dyn:.4f}, t_end = {t_end:.4f}; "
+             f"f(E) rebuilds rho to {ics.info['EddingtonDensityError']:.1e}")
+    d0, d1 = (read_dm(os.path.join(out, f"snapshot_00{k}.hdf5")) for k in (0, 1))
+    c.check(abs(d1["Time"] - t_end) <= 1e-6 * t_end,
+            f"last snapshot at t = {d1['Time']:.5f} (t_end {t_end:.5f})")
+    cen = [shrinking_centre(d["x"], d["m"]) for d in (d0, d1)]
+    c.figure(f"DM centre (shrinking sphere) t = 0 {np.round(cen[0], 5).tolist()}, t_end "
+             f"{np.round(cen[1], 5).tolist()}")
+    e = np.atleast_2d(np.loadtxt(os.path.join(out, "energy.txt"), comments="#"))
+    c.figure(f"energy.txt: 2K/|W| at t = 0 {2 * e[0, 2] / abs(e[0, 8]):.4f}, max |E - E0| / |E0| "
+             f"= {float(np.max(np.abs(e[:, 1] - e[0, 1])) / abs(e[0, 1])):.2e}")
+    worst_lr = dm_profile(c, d0, d1, halo, 3 * EPS, cen, assert_tol=DM_TOL)
+    if args.summary:
+        with open(args.summary, "w") as f:
+            json.dump({"dm_lagr_dev": worst_lr}, f)
+    c.finish()
+
+
 def main() -> None:
     ap = common_parser(__doc__.splitlines()[1])
     ap.add_argument("--case", choices=["sph", "mfm"], default=None,
@@ -137,7 +268,8 @@ def main() -> None:
     ap.add_argument("--npart", type=int, default=20000)
     ap.add_argument("--np", type=int, default=2, dest="ranks")
     ap.add_argument("--t-end", type=float, default=5.0,
-                    help="end time in central sound-crossing times r_s / c_s(r_s) (default 5)")
+                    help="end time in central sound-crossing times r_s / c_s(r_s) (default 5; "
+                         "with --dm-only in dynamical times at r_s)")
     ap.add_argument("--r-max", type=float, default=1.0,
                     help="gas truncation radius r_max in r_200 (default 1)")
     ap.add_argument("--r-out", type=float, default=0.8,
@@ -147,6 +279,14 @@ def main() -> None:
                     help="the 5 %% profile targets are known failures (MFM): report, do not assert")
     ap.add_argument("--self-gravity", action="store_true",
                     help="gas self-gravity on (tree), with the consistent ICs")
+    ap.add_argument("--live", action="store_true",
+                    help="live DM halo (Eddington f(E)) instead of the external potential: "
+                         "SelfGravityOn 1 for gas and DM, no ExternalPotentialType")
+    ap.add_argument("--npart-dm", type=int, default=20000, help="--live: DM particles (20000)")
+    ap.add_argument("--dm-only", action="store_true",
+                    help="--live: the DM halo alone (no gas); asserts its Lagrangian radii")
+    ap.add_argument("--adaptive-softening", action="store_true",
+                    help="write AdaptiveGasSoftening 1 (needs self-gravity: --self-gravity or --live)")
     args = ap.parse_args()
     setup_paths(args.source_dir)
     from gadfly_ics import write_ics
@@ -154,40 +294,67 @@ def main() -> None:
 
     scheme = build_scheme(os.path.abspath(args.gadfly))
     case = args.case or scheme
-    sg = args.self_gravity
+    live = args.live
+    if args.dm_only:
+        if not live:
+            ap.error("--dm-only needs --live")
+        run_dm_only(args, "NFW")
+    sg = args.self_gravity or live
     work = fresh_dir(args.workdir)
     ic = os.path.join(work, "nfw")
-    ics = nfw_gas_sphere_ics(args.npart, r_max_over_r200=args.r_max,
-                             self_gravity=sg, seed=11)
+    if live:
+        from gadfly_ics.nfw_live import live_nfw_model, nfw_live_ics
+        halo = live_nfw_model(r_max_over_r200=args.r_max)
+        model = halo.gas
+        ics = nfw_live_ics(args.npart, args.npart_dm, r_max_over_r200=args.r_max, seed=11)
+    else:
+        ics = nfw_gas_sphere_ics(args.npart, r_max_over_r200=args.r_max,
+                                 self_gravity=sg, seed=11)
+        model = nfw_gas_sphere(r_max_over_r200=args.r_max, self_gravity=sg)
     write_ics(ics, ic)
-    model = nfw_gas_sphere(r_max_over_r200=args.r_max, self_gravity=sg)
     t_sc = model.sound_crossing_time()
     t_end = args.t_end * t_sc
     out = os.path.join(work, "output")
     listing = os.path.join(work, "outputs.txt")
     with open(listing, "w") as f:
         f.write(f"0\n{t_end:.17g}\n")
-    param = write_params(os.path.join(work, "nfw.param"), {
+    values = {
         "InitCondFile": ic, "OutputDir": out, "TimeBegin": 0.0, "TimeMax": t_end,
         "OutputListOn": 1, "OutputListFilename": listing, "TimeBetStatistics": t_end / 10,
         "SelfGravityOn": 1 if sg else 0, "GravityConstantInternal": 1.0,
         "SofteningComovingClass0": EPS, "ErrTolIntAccuracy": 0.025,
-        "MaxSizeTimestep": t_sc / 20,
-        "ExternalPotentialType": 3, "ExternalPotentialMass": model.m200,
-        "ExternalPotentialScaleRadius": model.r_s, "ExternalPotentialConcentration": model.c,
-        "ExternalPotentialCentre": [0.0, 0.0, 0.0]})
+        "MaxSizeTimestep": t_sc / 20}
+    if live:
+        values["SofteningComovingClass1"] = EPS
+    else:
+        values.update({
+            "ExternalPotentialType": 3, "ExternalPotentialMass": model.m200,
+            "ExternalPotentialScaleRadius": model.r_s, "ExternalPotentialConcentration": model.c,
+            "ExternalPotentialCentre": [0.0, 0.0, 0.0]})
+    if args.adaptive_softening:
+        values["AdaptiveGasSoftening"] = 1
+    param = write_params(os.path.join(work, "nfw.param"), values)
     t0 = time.time()
     Runner(args).run_ok(args.ranks, [param], work, log=os.path.join(work, "gadfly.log"),
                         timeout=1800)
     wall = time.time() - t0
-    c = Checker(f"NFW hydrostatic sphere, {case}{' + self-gravity' if sg else ''}, "
-                f"{len(ics.particles[0]['Masses'])} particles, {args.ranks} rank(s), "
+    what = " + live DM halo" if live else (" + self-gravity" if sg else "")
+    c = Checker(f"NFW hydrostatic sphere, {case}{what}"
+                f"{' + adaptive softening' if args.adaptive_softening else ''}, "
+                f"{len(ics.particles[0]['Masses'])} particles"
+                f"{f' + {args.npart_dm} DM' if live else ''}, {args.ranks} rank(s), "
                 f"to {args.t_end:g} t_sc")
     c.check(case == scheme, f"build scheme {scheme} (gadfly --config) is the expected {case}")
     c.figure(f"wall clock of the run {wall:.1f} s; t_sc = r_s / c_s(r_s) = {t_sc:.4f}, "
              f"t_end = {t_end:.4f}")
-    s0 = read(os.path.join(out, "snapshot_000.hdf5"))
-    s1 = read(os.path.join(out, "snapshot_001.hdf5"))
+    snaps = [os.path.join(out, f"snapshot_00{k}.hdf5") for k in (0, 1)]
+    cen = [np.zeros(3), np.zeros(3)]
+    if live:
+        dms = [read_dm(p) for p in snaps]
+        cen = [shrinking_centre(d["x"], d["m"]) for d in dms]
+        c.figure(f"centre (DM shrinking sphere) t = 0 {np.round(cen[0], 5).tolist()}, t_end "
+                 f"{np.round(cen[1], 5).tolist()}; gas radii about it")
+    s0, s1 = (read(p, cc) for p, cc in zip(snaps, cen))
     c.check(abs(s1["Time"] - t_end) <= 1e-6 * t_end,
             f"last snapshot at t = {s1['Time']:.5f} (t_end {t_end:.5f})")
     eps = EPS if sg else 0.0
@@ -264,10 +431,14 @@ def main() -> None:
     m_all = s1["Masses"]
     c.figure(f"t_end, whole sphere: <v_r> = {np.sum(m_all * s1['vr']) / m_all.sum():+.3e}, "
              f"<c_s> = {np.sum(m_all * s1['cs']) / m_all.sum():.3f}")
+    if live:
+        summary["dm_lagr_dev"] = dm_profile(c, dms[0], dms[1], halo, 3 * EPS, cen)
     if args.summary:
         with open(args.summary, "w") as f:
             json.dump(summary, f)
     c.finish()
+
+
 
 
 if __name__ == "__main__":

@@ -324,16 +324,18 @@ TEST(ParamsParse, GravityOutputsNeedGravity) {
   EXPECT_TRUE(parse(kMinimal + "ExternalPotentialType 1\nExternalPotentialMass 1\n"
                                "ExternalPotentialSoftening 0.1\n")
                   .ok());
-  if (gadfly::kDim == 3)
+  if (gadfly::kDim == 3) {
     EXPECT_TRUE(parse(kMinimal + "OutputAcceleration 1\nSelfGravityOn 1\n").ok());
+  }
 }
 
 TEST(ParamsParse, AdaptiveGasSofteningNeedsSelfGravity) {
   EXPECT_EQ(only_error(parse(kMinimal + "AdaptiveGasSoftening 1\n")),
             "run.param:5: key 'AdaptiveGasSoftening' is 1 but SelfGravityOn is 0: adaptive "
             "softening acts on self-gravity only; expected SelfGravityOn 1");
-  if (gadfly::kDim == 3)
+  if (gadfly::kDim == 3) {
     EXPECT_TRUE(parse(kMinimal + "AdaptiveGasSoftening 1\nSelfGravityOn 1\n").ok());
+  }
 }
 
 TEST(ParamsParse, KeysNotImplementedYetRefusedByName) {

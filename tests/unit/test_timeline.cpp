@@ -21,7 +21,9 @@ TEST(Timeline, BinForStepIsLargestNotExceeding) {
   for (double dt : {1e-3, 0.01, 0.0625, 0.3, 1.0, 5.0}) {
     int b = tl.bin_for_step(dt);
     EXPECT_LE(tl.step_of_bin(b), dt * (1 + 1e-15)) << dt;
-    if (b < kMaxBin) EXPECT_GT(tl.step_of_bin(b + 1), dt) << dt;
+    if (b < kMaxBin) {
+      EXPECT_GT(tl.step_of_bin(b + 1), dt) << dt;
+    }
   }
   EXPECT_EQ(tl.bin_for_step(0.0625), kTimelineBits - 4);  // 1/16 is exactly 2^56 ticks
 }

@@ -38,6 +38,9 @@ struct TreeSettings {
   double alpha = 0.0025;                ///< ErrTolForceAcc (relative criterion)
   bool quadrupole = true;               ///< quadrupole moments in accepted nodes
   int leaf_size = 8;                    ///< particles above which a cell is split
+  /// The targets in the largest node with at most this many particles share one walk
+  /// (64: fastest of 8-128 on the 1e5 Plummer sphere, docs/benchmarks.md).
+  int group_size = 64;
 };
 
 /// Statistics of one force computation (global over ranks).

@@ -82,19 +82,27 @@ class MfmScheme {
     p.u[i] = p.thermal_pred[i];
   }
   /// After a gravity kick of particle i (velocity and prepaid velocity were v_old and
-  /// prepaid_old): the total energy changes by exactly the kinetic energy, so u is unchanged
-  /// (numerics.md 6.4). The prepaid total energy takes the kinetic change of the drift velocity
-  /// minus that of the synchronised one, so synchronise() gives back the same u.
+  /// prepaid_old): E changes by the kinetic energy of the gravity kick applied to the
+  /// synchronised velocity v_old - prepaid_old, i.e. as if it came before this sync point's
+  /// hydro impulse, whose fluxes were computed without it (numerics.md 6.4). Measured from v_old,
+  /// the cross term dv_grav . prepaid_old would book the hydro impulse paid beyond now as
+  /// gravitational work: a first-order error (E + W drifted ~ dt; Evrard 9.2e-3 by t = 0.8, now
+  /// 2.7e-4). So u changes only by that cross term, the hydro share of the combined kick; with no
+  /// hydro impulse prepaid (a gas at rest in a uniform field) gravity leaves u unchanged. The
+  /// prepaid total energy takes the kinetic change of the drift velocity minus that of the
+  /// synchronised one, so synchronise() gives back the same u.
   void gravity_kick(particles::ParticleStore& p, std::size_t i, const Vec3& v_old,
                     const Vec3& prepaid_old) const {
-    double dv2 = 0, dw2 = 0;
+    double dv2 = 0, dw2 = 0, cross = 0;
     for (int d = 0; d < 3; ++d) {
       const double w_old = v_old[d] - prepaid_old[d];
       const double w_new = p.vel[i][d] - p.prepaid_vel[i][d];
       dv2 += (p.vel[i][d] - v_old[d]) * (p.vel[i][d] + v_old[d]);
       dw2 += (w_new - w_old) * (w_new + w_old);
+      cross += (p.vel[i][d] - v_old[d]) * prepaid_old[d];
     }
-    p.prepaid_thermal[i] += 0.5 * (dv2 - dw2);
+    p.thermal[i] -= cross;
+    p.prepaid_thermal[i] += 0.5 * (dv2 - dw2) - cross;
   }
   /// The safeguard counters of the step, if a serious one fired (never silent).
   void report_step(long long step) { report(false, step); }

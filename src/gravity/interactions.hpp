@@ -1,0 +1,192 @@
+// Interaction lists of the gravity walk and their evaluation (private to src/gravity/).
+//
+// The walk of a group of targets (the active particles of one leaf, gravity_tree.cpp) collects
+// the nodes it accepts and the particles of the leaves it opens into one structure-of-arrays
+// list; every target of the group is then evaluated against that list in loops without
+// branches, which the compiler vectorises (#pragma omp simd with -fopenmp-simd). Multipoles as
+// numerics.md 6.2, softening as numerics.md 6.1 (softening.hpp).
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "gadfly/base/types.hpp"
+#include "gadfly/gravity/adaptive_softening.hpp"
+#include "gadfly/gravity/softening.hpp"
+
+namespace gadfly::gravity::detail {
+
+/// Nodes (monopole + traceless quadrupole about the centre of mass) and particles of a walk.
+struct InteractionList {
+  std::vector<double> nm, nx, ny, nz, q0, q1, q2, q3, q4, q5;  // nodes: Q xx yy zz xy xz yz
+  std::vector<double> px, py, pz, pm, ph, pxi;                 // particles
+  std::vector<ParticleId> pid;
+
+  void clear() {
+    for (auto* v :
+         {&nm, &nx, &ny, &nz, &q0, &q1, &q2, &q3, &q4, &q5, &px, &py, &pz, &pm, &ph, &pxi})
+      v->clear();
+    pid.clear();
+  }
+  void add_node(double mass, const Vec3& com, const Sym3& q) {
+    nm.push_back(mass);
+    nx.push_back(com[0]);
+    ny.push_back(com[1]);
+    nz.push_back(com[2]);
+    q0.push_back(q[0]);
+    q1.push_back(q[1]);
+    q2.push_back(q[2]);
+    q3.push_back(q[3]);
+    q4.push_back(q[4]);
+    q5.push_back(q[5]);
+  }
+  void add_particle(const Vec3& pos, double mass, double h, double xi, ParticleId id) {
+    px.push_back(pos[0]);
+    py.push_back(pos[1]);
+    pz.push_back(pos[2]);
+    pm.push_back(mass);
+    ph.push_back(h);
+    pxi.push_back(xi);
+    pid.push_back(id);
+  }
+};
+
+/// Acceleration (without G) and potential (without G) summed over a list.
+struct Sums {
+  double ax = 0, ay = 0, az = 0, pot = 0;
+};
+
+/// Multipole terms of all listed nodes at x: a = -M x / r^3 + Q x / r^5 - 5/2 (x.Q.x) x / r^7,
+/// phi = -M / r - 1/2 x.Q.x / r^5 (x = target - com).
+template <bool kQuadrupole>
+Sums node_terms(const InteractionList& L, const Vec3& x0) {
+  double sx = 0, sy = 0, sz = 0, sp = 0;
+  const std::size_t n = L.nm.size();
+  const double *m = L.nm.data(), *cx = L.nx.data(), *cy = L.ny.data(), *cz = L.nz.data();
+  const double *Q0 = L.q0.data(), *Q1 = L.q1.data(), *Q2 = L.q2.data(), *Q3 = L.q3.data(),
+               *Q4 = L.q4.data(), *Q5 = L.q5.data();
+#pragma omp simd reduction(+ : sx, sy, sz, sp)
+  for (std::size_t k = 0; k < n; ++k) {
+    const double dx = x0[0] - cx[k], dy = x0[1] - cy[k], dz = x0[2] - cz[k];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double rinv = 1.0 / std::sqrt(r2);
+    const double rinv2 = rinv * rinv;
+    const double rinv3 = rinv * rinv2;
+    double f = m[k] * rinv3;
+    double p = -m[k] * rinv;
+    double gx = 0, gy = 0, gz = 0;
+    if constexpr (kQuadrupole) {
+      const double qx = Q0[k] * dx + Q3[k] * dy + Q4[k] * dz;
+      const double qy = Q3[k] * dx + Q1[k] * dy + Q5[k] * dz;
+      const double qz = Q4[k] * dx + Q5[k] * dy + Q2[k] * dz;
+      const double xqx = dx * qx + dy * qy + dz * qz;
+      const double rinv5 = rinv3 * rinv2;
+      p -= 0.5 * xqx * rinv5;
+      f += 2.5 * xqx * rinv5 * rinv2;
+      gx = qx * rinv5;
+      gy = qy * rinv5;
+      gz = qz * rinv5;
+    }
+    sx += gx - f * dx;
+    sy += gy - f * dy;
+    sz += gz - f * dz;
+    sp += p;
+  }
+  return {sx, sy, sz, sp};
+}
+
+/// Softened terms of all listed particles at x with target support h (pair support: the larger
+/// one), the particle with ID self left out. Branch-free form of softened_pair().
+inline Sums particle_terms(const InteractionList& L, const Vec3& x0, double h_target,
+                           ParticleId self) {
+  double sx = 0, sy = 0, sz = 0, sp = 0;
+  const std::size_t n = L.pm.size();
+  const double *px = L.px.data(), *py = L.py.data(), *pz = L.pz.data(), *pm = L.pm.data(),
+               *ph = L.ph.data();
+  const ParticleId* id = L.pid.data();
+#pragma omp simd reduction(+ : sx, sy, sz, sp)
+  for (std::size_t k = 0; k < n; ++k) {
+    const double dx = x0[0] - px[k], dy = x0[1] - py[k], dz = x0[2] - pz[k];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const bool zero = r2 <= 0;
+    const double r = std::sqrt(zero ? 1.0 : r2);
+    const double rinv = 1.0 / r;
+    const double h = h_target > ph[k] ? h_target : ph[k];
+    const double hinv = 1.0 / h;
+    const double u = r * hinv, u2 = u * u;
+    const double h3inv = hinv * hinv * hinv;
+    // numerics.md 6.1: g(u), W_2(u) on u < 1/2, on 1/2 <= u < 1, Newtonian beyond.
+    const double f_in = h3inv * (10.666666666666667 + u2 * (32.0 * u - 38.4));
+    const double p_in = hinv * (-2.8 + u2 * (5.333333333333333 + u2 * (6.4 * u - 9.6)));
+    const double f_mid = h3inv * (21.333333333333333 - 48.0 * u + 38.4 * u2 -
+                                  10.666666666666667 * u2 * u - 0.066666666666666667 / (u2 * u));
+    const double p_mid =
+        hinv * (-3.2 + 0.066666666666666667 / u +
+                u2 * (10.666666666666667 + u * (-16.0 + u * (9.6 - 2.1333333333333333 * u))));
+    double f = u >= 1 ? rinv * rinv * rinv : (u < 0.5 ? f_in : f_mid);
+    double p = u >= 1 ? -rinv : (u < 0.5 ? p_in : p_mid);
+    if (zero) {  // coincident particles: no force, phi(0) = -1 / eps
+      f = 0;
+      p = -2.8 * hinv;
+    }
+    const double m = id[k] == self ? 0.0 : pm[k];
+    sx -= m * f * dx;
+    sy -= m * f * dy;
+    sz -= m * f * dz;
+    sp += m * p;
+  }
+  return {sx, sy, sz, sp};
+}
+
+/// Softened terms of one particle pair (a = -G m x f, phi = G m p; the pair correction of
+/// adaptive softening in c, a += G c x / r): the larger support, or for two adaptive gas
+/// particles the mean of both kernels and PM07's correction (adaptive_softening.hpp).
+inline void pair_terms(double h_i, double xi_i, double m_i, double h_j, double xi_j, double r2,
+                       double& f, double& p, double& c) {
+  c = 0;
+  if (xi_i >= 0 && xi_j >= 0) {
+    double f2, p2;
+    if (r2 > 0) {
+      softened_pair(r2, h_i, f, p);
+      softened_pair(r2, h_j, f2, p2);
+      const double r = std::sqrt(r2);
+      c = adaptive_pair_correction(r, xi_i, h_i, xi_j, h_j, m_i) / r;
+    } else {
+      f = f2 = 0;
+      p = softened_potential_at_zero(h_i);
+      p2 = softened_potential_at_zero(h_j);
+    }
+    f = 0.5 * (f + f2);
+    p = 0.5 * (p + p2);
+    return;
+  }
+  const double h = std::max(h_i, h_j);
+  if (r2 > 0) {
+    softened_pair(r2, h, f, p);
+  } else {
+    f = 0;
+    p = softened_potential_at_zero(h);
+  }
+}
+
+/// The particle terms for an adaptive gas target (scalar: pair_terms per particle).
+inline Sums adaptive_particle_terms(const InteractionList& L, const Vec3& x0, double h, double xi,
+                                    double mass, ParticleId self) {
+  Sums s;
+  for (std::size_t k = 0; k < L.pm.size(); ++k) {
+    if (L.pid[k] == self) continue;
+    const double dx = x0[0] - L.px[k], dy = x0[1] - L.py[k], dz = x0[2] - L.pz[k];
+    double f, p, c;
+    pair_terms(h, xi, mass, L.ph[k], L.pxi[k], dx * dx + dy * dy + dz * dz, f, p, c);
+    const double g = c - L.pm[k] * f;
+    s.ax += g * dx;
+    s.ay += g * dy;
+    s.az += g * dz;
+    s.pot += L.pm[k] * p;
+  }
+  return s;
+}
+
+}  // namespace gadfly::gravity::detail
