@@ -5,9 +5,9 @@
 #include <cmath>
 
 #include "gadfly/gravity/softening.hpp"
+#include "gadfly/hydro/pair_loop.hpp"
 #include "gadfly/kernels/kernels.hpp"
 #include "gadfly/mpi/import_export.hpp"
-#include "gadfly/tree/octree.hpp"
 
 namespace gadfly::gravity {
 namespace {
@@ -28,21 +28,17 @@ struct XiSums {
 
 void compute_adaptive_xi(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
                          const std::vector<std::size_t>& targets, double h_min) {
-  const std::size_t n_gas = p.n_gas();
-  tree::Octree<kDim> tree;
-  tree.build(p.pos.data(), n_gas, box);
-  tree.update_hmax(p.hsml.data());
-  const std::vector<Vec3> gas_pos(p.pos.begin(), p.pos.begin() + n_gas);
-  const mpi::DomainExtents extents = mpi::DomainExtents::gather(comm, gas_pos, &p.hsml, box);
-  std::vector<XiSums> sums(n_gas);
+  // The gas tree and extents of the hydro loops (the density loop's H of this sync point).
+  const hydro::GasTree gas = hydro::GasTree::make(comm, box, p);
+  std::vector<XiSums> sums(p.n_gas());
   mpi::import_export<XiQuery, XiSums>(
-      comm, extents, box, targets,
+      comm, gas.extents, box, targets,
       [&](std::size_t i) {
         return XiQuery{p.pos[i], p.hsml[i], p.id[i]};
       },
       [&](const XiQuery& q) {
         XiSums s;
-        tree.for_each_gather(q.pos, q.radius, [&](std::size_t j, const Vec3&, double r2) {
+        gas.tree.for_each_gather(q.pos, q.radius, [&](std::size_t j, const Vec3&, double r2) {
           if (p.id[j] == q.id || r2 == 0) return;
           // d phi / dh = -(phi + r^2 f) / h for the spline of softening.hpp (phi = W_2(u) / h,
           // f = phi'(r) / r); zero outside h.

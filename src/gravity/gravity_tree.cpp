@@ -155,10 +155,10 @@ struct RootRecord {
   Cell cell;
 };
 
-/// The targets of one walk: the active particles of a leaf of the global tree (every particle
-/// of a leaf shares its walk). Opening decisions use the group's bounding box, the smallest
-/// |a_old| and the largest support of its members, so they do not depend on the rank count;
-/// a group of one particle decides exactly as that particle would alone.
+/// The targets of one walk: the active particles of one group node, the largest node of the
+/// global tree with at most TreeSettings::group_size particles. Opening decisions use the
+/// group's bounding box, the smallest |a_old| and the largest support of its members, so they do
+/// not depend on the rank count; a group of one particle decides exactly as that particle alone.
 struct Group {
   Vec3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   double a_min = HUGE_VAL;  // 0: a member has no |a_old|: geometric criterion
@@ -206,8 +206,8 @@ class Tree {
   /// ranks: only collect the ranks of the local roots to open.
   void walk(const Query& q, detail::InteractionList* L, std::vector<int>* ranks) const;
 
-  /// The group of every target (its key and geometry; collective: groups in leaves shared by
-  /// several ranks are reduced over the ranks).
+  /// The group of every target (its key and geometry; collective: the geometry of groups in the
+  /// top of the tree, whose members may live on several ranks, is reduced over the ranks).
   void make_groups(const std::vector<std::size_t>& targets, const std::vector<double>& a_old,
                    std::vector<std::int64_t>& key, std::vector<Group>& geometry) const;
   /// Evaluate target q against the list of its group.
@@ -534,13 +534,13 @@ void Tree::make_groups(const std::vector<std::size_t>& targets, const std::vecto
   // group_size particles (or a leaf), a node of the local subtrees (key >= 0) or of the top
   // (key -1 - its top index; its members may live on several ranks).
   const long long group_size = std::max(s_.group_size, 1);
-  std::vector<std::int64_t> leaf(local_.size(), 0);
+  std::vector<std::int64_t> group_of(local_.size(), 0);  // by position in local_
   auto mark_subtree = [&](std::int32_t root) {
     const std::int32_t end = nodes_[root].next;
     for (std::int32_t i = root; i < end;) {
       const LocalNode& nd = nodes_[i];
       if (nd.leaf || nd.end - nd.begin <= group_size) {
-        for (std::uint32_t k = nd.begin; k < nd.end; ++k) leaf[k] = i;
+        for (std::uint32_t k = nd.begin; k < nd.end; ++k) group_of[k] = i;
         i = nd.next;
       } else {
         ++i;
@@ -558,7 +558,7 @@ void Tree::make_groups(const std::vector<std::size_t>& targets, const std::vecto
     if (nd.count <= group_size || nd.kind == TopKind::SharedLeaf) {
       shared_slot[t] = n_shared++;
       const auto r = local_range(nd.level, nd.prefix);
-      for (std::uint32_t k = r.first; k < r.second; ++k) leaf[k] = -1 - std::int64_t(t);
+      for (std::uint32_t k = r.first; k < r.second; ++k) group_of[k] = -1 - std::int64_t(t);
     } else if (nd.kind == TopKind::Internal) {
       for (int c = nd.num_children - 1; c >= 0; --c) stack.push_back(nd.first_child + c);
     } else if (nd.owner == comm_.rank()) {
@@ -574,12 +574,12 @@ void Tree::make_groups(const std::vector<std::size_t>& targets, const std::vecto
   for (std::size_t t = 0; t < targets.size(); ++t) {
     const std::uint32_t k = position[targets[t]];
     const Source& src = local_[k];
-    key[t] = leaf[k];
-    if (leaf[k] >= 0) {
-      local_groups[std::size_t(leaf[k])].add(src.pos, a_old[targets[t]], src.h);
+    key[t] = group_of[k];
+    if (key[t] >= 0) {
+      local_groups[std::size_t(key[t])].add(src.pos, a_old[targets[t]], src.h);
       continue;
     }
-    double* g = &shared[8 * std::size_t(shared_slot[std::size_t(-1 - leaf[k])])];
+    double* g = &shared[8 * std::size_t(shared_slot[std::size_t(-1 - key[t])])];
     for (int a = 0; a < 3; ++a) {
       g[a] = std::min(g[a], src.pos[a]);
       g[3 + a] = std::min(g[3 + a], -src.pos[a]);

@@ -98,7 +98,7 @@ Sums node_terms(const InteractionList& L, const Vec3& x0) {
 }
 
 /// Softened terms of all listed particles at x with target support h (pair support: the larger
-/// one), the particle with ID self left out. Branch-free form of softened_pair().
+/// one), the particle with ID self left out.
 inline Sums particle_terms(const InteractionList& L, const Vec3& x0, double h_target,
                            ParticleId self) {
   double sx = 0, sy = 0, sz = 0, sp = 0;
@@ -111,25 +111,12 @@ inline Sums particle_terms(const InteractionList& L, const Vec3& x0, double h_ta
     const double dx = x0[0] - px[k], dy = x0[1] - py[k], dz = x0[2] - pz[k];
     const double r2 = dx * dx + dy * dy + dz * dz;
     const bool zero = r2 <= 0;
-    const double r = std::sqrt(zero ? 1.0 : r2);
-    const double rinv = 1.0 / r;
     const double h = h_target > ph[k] ? h_target : ph[k];
-    const double hinv = 1.0 / h;
-    const double u = r * hinv, u2 = u * u;
-    const double h3inv = hinv * hinv * hinv;
-    // numerics.md 6.1: g(u), W_2(u) on u < 1/2, on 1/2 <= u < 1, Newtonian beyond.
-    const double f_in = h3inv * (10.666666666666667 + u2 * (32.0 * u - 38.4));
-    const double p_in = hinv * (-2.8 + u2 * (5.333333333333333 + u2 * (6.4 * u - 9.6)));
-    const double f_mid = h3inv * (21.333333333333333 - 48.0 * u + 38.4 * u2 -
-                                  10.666666666666667 * u2 * u - 0.066666666666666667 / (u2 * u));
-    const double p_mid =
-        hinv * (-3.2 + 0.066666666666666667 / u +
-                u2 * (10.666666666666667 + u * (-16.0 + u * (9.6 - 2.1333333333333333 * u))));
-    double f = u >= 1 ? rinv * rinv * rinv : (u < 0.5 ? f_in : f_mid);
-    double p = u >= 1 ? -rinv : (u < 0.5 ? p_in : p_mid);
+    double f, p;
+    softened_pair(zero ? 1.0 : r2, h, f, p);
     if (zero) {  // coincident particles: no force, phi(0) = -1 / eps
       f = 0;
-      p = -2.8 * hinv;
+      p = softened_potential_at_zero(h);
     }
     const double m = id[k] == self ? 0.0 : pm[k];
     sx -= m * f * dx;
