@@ -115,8 +115,8 @@ foreach(np 1 2)
   gadfly_regression(NAME regression.gravity.free_fall.dm.np${np} SCRIPT free_fall.py NP ${np}
                     TIMEOUT 900 ARGS --case dm --np ${np})
 endforeach()
-# Gas: the adiabatic compression (u within 10 %) and, for SPH, the 0.9 t_ff radii are missed
-# today (spurious heating of the cold converging flow): known failures on the run's summary.
+# Gas: the adiabatic compression (u within 10 %) and, for SPH, the late radii are missed today
+# (the cold gas shock-heats on its own noise, free_fall.py): known failures on the summaries.
 foreach(scheme sph mfm)
   set(exe $<TARGET_FILE:gadfly>)
   if(scheme STREQUAL "mfm")
@@ -129,9 +129,24 @@ foreach(scheme sph mfm)
   gadfly_regression(NAME regression.gravity.free_fall.${scheme}.np1 SCRIPT free_fall.py
                     TIMEOUT 900 EXE ${exe} ARGS --case ${scheme} --np 1)
   gadfly_summary_check(NAME regression.gravity.free_fall.${scheme}.adiabatic SUMMARIES ${summary}
-                       ASSERTS "u_ratio_dev<=0.1" "radius_dev_09<=1"
+                       ASSERTS "u_ratio_dev<=0.1" "radius_dev_late<=1"
                        LABELS "regression;known-failure" FIXTURES free_fall_${scheme})
 endforeach()
+# MFM with GIZMO's particle-level entropy switch and adaptive gas softening: u asserted within
+# 10 % of the adiabat up to 0.8 t_ff (measured 1.001, 1.010, 1.046 at 0.3, 0.6, 0.8 t_ff); at
+# 0.9 t_ff resolution-scale clumps shock (1.4-1.6): a known failure on the summary.
+set(summary ${CMAKE_CURRENT_BINARY_DIR}/free_fall_mfm_switch.json)
+gadfly_regression(NAME regression.gravity.free_fall.mfm.entropy_switch SCRIPT free_fall.py NP 2
+                  TIMEOUT 900 EXE ${CMAKE_SOURCE_DIR}/build/mfm/gadfly
+                  ARGS --case mfm --np 2 --entropy-switch --adaptive-softening
+                       --u-asserted-until 0.8 --summary ${summary}
+                  FIXTURES_SETUP free_fall_mfm_switch)
+gadfly_summary_check(NAME regression.gravity.free_fall.mfm.entropy_switch.radii
+                     SUMMARIES ${summary} ASSERTS "radius_dev_late<=1"
+                     LABELS "regression" FIXTURES free_fall_mfm_switch)
+gadfly_summary_check(NAME regression.gravity.free_fall.mfm.entropy_switch.adiabatic_09
+                     SUMMARIES ${summary} ASSERTS "u_ratio_dev<=0.1"
+                     LABELS "regression;known-failure" FIXTURES free_fall_mfm_switch)
 # Evrard collapse: 3e4 particles to t = 0.8 (profiles) in the default suite, 1e5 to t = 3
 # (energy through the bounce) and adaptive gas softening on request.
 foreach(scheme sph mfm)
@@ -146,7 +161,7 @@ foreach(scheme sph mfm)
                     FIXTURES_SETUP evrard_${scheme})
   gadfly_regression(NAME regression.gravity.evrard.${scheme}.n1e5 SCRIPT evrard.py NP 2
                     LABELS slow TIMEOUT 14400 EXE ${exe}
-                    ARGS --np 2 --npart 100000 --t-end 3 ${extra})
+                    ARGS --np 2 --npart 100000 --t-end 3 --run-timeout 14000 ${extra})
   # The same with adaptive gas softening (AdaptiveGasSoftening 1, Price & Monaghan 2007), on
   # request (slow: ~5 min each on 2 cores).
   gadfly_regression(NAME regression.gravity.evrard.${scheme}.adaptive SCRIPT evrard.py NP 2

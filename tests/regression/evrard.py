@@ -77,6 +77,8 @@ def main() -> None:
     ap.add_argument("--t-end", type=float, default=0.8)
     ap.add_argument("--np", type=int, default=2, dest="ranks")
     ap.add_argument("--summary", default="")
+    ap.add_argument("--run-timeout", type=float, default=3600,
+                    help="seconds the gadfly run may take (t = 3 needs ~2-3 h on 2 cores)")
     ap.add_argument("--adaptive-softening", action="store_true",
                     help="AdaptiveGasSoftening 1: gas softening = kernel support (at least "
                          "2.8 eps), with the Price & Monaghan (2007) terms")
@@ -88,7 +90,7 @@ def main() -> None:
     ic = os.path.join(work, "evrard")
     write_ics(evrard_ics(npart=args.npart, seed=5), ic)
     out = os.path.join(work, "output")
-    times = sorted({0.0, 0.8, args.t_end})
+    times = sorted({0.0, 0.8, args.t_end} | {float(t) for t in range(1, int(args.t_end) + 1)})
     listing = os.path.join(work, "outputs.txt")
     with open(listing, "w") as f:
         f.write("".join(f"{t:.17g}\n" for t in times))
@@ -99,7 +101,7 @@ def main() -> None:
         "ErrTolIntAccuracy": 0.025, "MaxSizeTimestep": 0.02,
         **({"AdaptiveGasSoftening": 1} if args.adaptive_softening else {})})
     r = Runner(args).run_ok(args.ranks, [param], work, log=os.path.join(work, "gadfly.log"),
-                            timeout=3600)
+                            timeout=args.run_timeout)
     c = Checker(f"Evrard collapse, {args.npart} particles, to t = {args.t_end:g}"
                 + (", adaptive gas softening" if args.adaptive_softening else ""))
     e = np.atleast_2d(np.loadtxt(os.path.join(out, "energy.txt"), comments="#"))

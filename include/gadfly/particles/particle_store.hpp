@@ -68,6 +68,7 @@ class ParticleStore {
   std::vector<Vec3> grad_rho;         ///< limited gradient of rho (numerics.md 4.5-4.6)
   std::vector<Vec3> grad_p;           ///< limited gradient of P
   std::vector<Mat3> grad_vel;         ///< limited gradients of v: grad_vel[i][k] = grad v_k
+  std::vector<double> rho_sync;       ///< density when the current step began (entropy switch)
 
   /// Number of local particles of every type.
   std::size_t size() const { return pos.size(); }
@@ -92,7 +93,7 @@ class ParticleStore {
     f(min_ngb_bin); f(thermal_pred); f(pressure); f(sound_speed); f(acc_hydro); f(dthermal_dt); f(wake_flag);
     f(prepaid_thermal); f(thermal); f(balsara); f(alpha); f(div_v_prev); f(shock_r); f(grav_xi);
     if constexpr (config::kHydro == config::HydroKind::MFM) {
-      f(gradmat); f(n_cond); f(fce); f(grad_rho); f(grad_p); f(grad_vel);
+      f(gradmat); f(n_cond); f(fce); f(grad_rho); f(grad_p); f(grad_vel); f(rho_sync);
     }
   }
 

@@ -72,14 +72,16 @@ class MfmScheme {
   /// Synchronised u of a particle closing its step. MFM books the prepaid part as total
   /// specific energy: u = e - e_prepaid - v_sync^2/2 with e = u_mid + v_mid^2/2, so the
   /// synchronised state holds exactly what was paid (vel_pred is already synchronised).
-  void synchronise(particles::ParticleStore& p, std::size_t i) const {
+  /// MfmEntropySwitch may then replace it by the adiabat (entropy_switch).
+  void synchronise(particles::ParticleStore& p, std::size_t i) {
     double v2 = 0, w2 = 0;
     for (int d = 0; d < 3; ++d) {
       v2 += p.vel[i][d] * p.vel[i][d];
       w2 += p.vel_pred[i][d] * p.vel_pred[i][d];
     }
-    p.thermal_pred[i] = p.thermal[i] + 0.5 * v2 - p.prepaid_thermal[i] - 0.5 * w2;
-    p.u[i] = p.thermal_pred[i];
+    double u = p.thermal[i] + 0.5 * v2 - p.prepaid_thermal[i] - 0.5 * w2;
+    if (settings_.entropy_switch) u = entropy_switch(p, i, u);
+    p.thermal_pred[i] = p.u[i] = u;
   }
   /// After a gravity kick of particle i (velocity and prepaid velocity were v_old and
   /// prepaid_old): E changes by the kinetic energy of the gravity kick applied to the
@@ -104,18 +106,20 @@ class MfmScheme {
     p.thermal[i] -= cross;
     p.prepaid_thermal[i] += 0.5 * (dv2 - dw2) - cross;
   }
-  /// The safeguard counters of the step, if a serious one fired (never silent).
-  void report_step(long long step) { report(false, step); }
+  /// The safeguard counters of the step, if a serious one fired (never silent; collective).
+  void report_step(const mpi::Communicator& comm, long long step);
   /// The run's totals.
   void report_run() { report(true, 0); }
 
  private:
   void report(bool final_report, long long step);
+  double entropy_switch(particles::ParticleStore& p, std::size_t i, double u_new);
 
   MfmSettings settings_;
   IdealGas eos_;
   double courant_fac_;
   MfmCounters counters_;                  ///< safeguards of the current step
+  MfmCounters switch_local_;              ///< this rank's entropy-switch counts of the step
   MfmCounters totals_;                    ///< safeguards of the run
   NeighbourLists lists_;                  ///< gradient loop -> flux loop, one sync point
   double exchange_energy_error_ = 0;      ///< relative energy change of this exchange

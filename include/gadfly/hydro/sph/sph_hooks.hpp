@@ -62,7 +62,7 @@ class SphScheme {
   /// A gravity kick changes only the velocity (entropy formulation, numerics.md 6.4).
   void gravity_kick(particles::ParticleStore&, std::size_t, const Vec3&, const Vec3&) const {}
   /// SPH has no per-step counters.
-  void report_step(long long) {}
+  void report_step(const mpi::Communicator&, long long) {}
   /// Nor run totals.
   void report_run() {}
 
