@@ -319,14 +319,15 @@ std::vector<KeySpec> build_schema() {
           .doc("MFM only: GIZMO's face-level entropic switch, the adiabatic energy flux on "
                "sub-sonic faces where the Riemann flux would cool the colder side (numerics.md "
                "4.11)"),
-      flag("MfmEntropySwitch", S::Hydro)
+      flag("EnergyEntropySwitch", S::Hydro)
           .def(0)
           .restart_ok()
-          .doc("MFM only: GIZMO's particle-level energy-entropy switch (numerics.md 4.11, off by "
-               "default as in GIZMO): where 0.01 |g| dx exceeds max(u_old / 2, u_new) when a "
-               "step closes, u follows the adiabat u_old (rho / rho_old)^(gamma - 1) over the "
-               "step instead of the energy equation; for cold gravity-dominated flows. Not "
-               "conservative: the energy it changes is counted and reported"),
+          .doc("GIZMO's particle-level energy-entropy switch, SPH and MFM (numerics.md 4.11, off "
+               "by default as in GIZMO): where 0.01 |g| dx exceeds max(u_old / 2, u_new) when a "
+               "gas particle closes its step, u follows the adiabat u_old (rho / "
+               "rho_old)^(gamma - 1) over the step instead of the energy equation; for cold, "
+               "gravity-dominated flows. Not conservative: the energy it changes is counted and "
+               "logged (ENTROPY SWITCH lines)"),
       flag("MfmNeighbourControl", S::Hydro)
           .def(0)
           .restart_ok()

@@ -8,7 +8,7 @@ MaxSizeTimestep 0.01, snapshots at 0.3, 0.6, 0.8 and 0.9 t_ff. Cases (--case):
 * ``dm``: 10^4 dark-matter particles;
 * ``sph`` / ``mfm``: 10^4 gas particles with u0 = 1e-6 G M / R (pressure negligible), in the
   build given by --gadfly (SPH: build/release, MFM: build/mfm); --adaptive-softening and, for
-  MFM, --entropy-switch (GIZMO's particle-level switch, MfmEntropySwitch 1) are options.
+  MFM, --entropy-switch (GIZMO's particle-level switch, EnergyEntropySwitch 1) are options.
 
 Asserted (issue 11):
 
@@ -58,7 +58,7 @@ def main() -> None:
     ap.add_argument("--adaptive-softening", action="store_true",
                     help="gas softened at its kernel support (AdaptiveGasSoftening 1)")
     ap.add_argument("--entropy-switch", action="store_true",
-                    help="MFM: GIZMO's particle-level energy-entropy switch (MfmEntropySwitch 1)")
+                    help="GIZMO's particle-level energy-entropy switch (EnergyEntropySwitch 1)")
     ap.add_argument("--u-asserted-until", type=float, default=0.0,
                     help="assert the adiabatic u up to this fraction of t_ff (later: --summary)")
     args = ap.parse_args()
@@ -77,7 +77,7 @@ def main() -> None:
         "SelfGravityOn": 1, "GravityConstantInternal": 1.0, "SofteningComovingClass0": 0.005,
         "SofteningComovingClass1": 0.005, "ErrTolIntAccuracy": 0.01, "MaxSizeTimestep": 0.01,
         **({"AdaptiveGasSoftening": 1} if args.adaptive_softening else {}),
-        **({"MfmEntropySwitch": 1} if args.entropy_switch else {})})
+        **({"EnergyEntropySwitch": 1} if args.entropy_switch else {})})
     Runner(args).run_ok(args.ranks, [param], work, log=os.path.join(work, "gadfly.log"),
                         timeout=900)
     c = Checker(f"free-fall collapse, {args.case}, {args.ranks} rank(s)")

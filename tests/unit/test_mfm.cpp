@@ -18,20 +18,15 @@
 #include "gadfly/hydro/limiters/gizmo_face.hpp"
 #include "gadfly/hydro/limiters/no_limiter.hpp"
 #include "gadfly/hydro/mfm/gradient_matrix.hpp"
-#include "gadfly/hydro/mfm/mfm_hooks.hpp"
 #include "gadfly/hydro/mfm/mfm_pair.hpp"
 #include "gadfly/hydro/mfm/mfm_scheme.hpp"
 #include "gadfly/hydro/riemann/exact.hpp"
 #include "gadfly/hydro/riemann/hll.hpp"
 #include "gadfly/hydro/riemann/solver_chain.hpp"
 #include "gadfly/kernels/kernels.hpp"
-#include "gadfly/params/parameters.hpp"
-#include "gadfly/particles/particle_store.hpp"
 #include "gadfly/time/pair_schedule.hpp"
 
 namespace mfm = gadfly::hydro::mfm;
-namespace params = gadfly::params;
-namespace particles = gadfly::particles;
 namespace rs = gadfly::hydro::riemann;
 namespace lim = gadfly::hydro::limiters;
 using gadfly::IntTime;
@@ -885,57 +880,3 @@ TEST(MfmExchange, ApplyExchangeConservesAndCountsSafeguards) {
 }
 
 }  // namespace
-
-// ---------------------------------------------------------------------------------------------
-// 7. The particle-level energy-entropy switch (MfmEntropySwitch, numerics.md 4.11)
-
-namespace {
-// One gas particle closing a step that began at rho_old with u_old and ends at rho with the
-// energy equation's u_new; the synchronised u that MfmScheme::synchronise leaves.
-double closed_step_u(const std::string& extra, double u_old, double rho_old, double rho,
-                     double u_new, double g, particles::ParticleStore& p) {
-  const params::ParseResult r = params::parse_text(
-      "InitCondFile ics.hdf5\nTimeBegin 0\nTimeMax 1\nTimeBetSnapshot 0.1\n" + extra, "run.param");
-  EXPECT_TRUE(r.ok());
-  mfm::MfmScheme scheme(r.params);
-  p.resize(1, 1);
-  p.rho_sync.assign(1, rho_old);  // an MFM column: not sized by resize() in SPH builds
-  p.mass[0] = 1e-4;
-  p.u[0] = u_old;
-  p.rho[0] = rho;
-  p.vel[0] = p.vel_pred[0] = p.prepaid_vel[0] = Vec3{0, 0, 0};
-  p.prepaid_thermal[0] = 0;
-  p.thermal[0] = u_new;  // at rest with nothing prepaid the energy equation gives u_new
-  p.acc_grav[0] = Vec3{0, g, 0};
-  scheme.synchronise(p, 0);
-  EXPECT_EQ(p.u[0], p.thermal_pred[0]);
-  if (!extra.empty()) {
-    EXPECT_EQ(p.rho_sync[0], rho);  // the next step begins at this density
-  }
-  return p.u[0];
-}
-}  // namespace
-
-TEST(MfmEntropySwitch, ColdGravityDominatedStepsFollowTheAdiabat) {
-  particles::ParticleStore p;
-  // The switch's threshold per unit mass, 0.01 |g| dx with dx = (m / rho)^(1/D), here g = 1,
-  // rho = 2 (3.7e-4 in 3D). For u_old and u_new far below it the step's u is u_old (rho /
-  // rho_old)^(2/3), whatever the energy equation said (here 5 u_old, heated by the fluxes).
-  const double thr = 0.01 * std::pow(1e-4 / 2, 1.0 / gadfly::kDim);
-  const double u_old = 1e-3 * thr, heated = 5 * u_old;
-  const double adiabat = u_old * std::pow(2.0, 2.0 / 3.0);
-  EXPECT_NEAR(closed_step_u("MfmEntropySwitch 1\n", u_old, 1, 2, heated, 1, p), adiabat,
-              1e-15 * adiabat);
-  // The change is booked on the evolved variable too, so the next step starts from it.
-  EXPECT_NEAR(p.thermal[0], adiabat, 1e-15 * adiabat);
-  // Off (the default), or no gravity, or a step that heated beyond the threshold (a real
-  // shock): the energy equation's u stays.
-  EXPECT_EQ(closed_step_u("", u_old, 1, 2, heated, 1, p), heated);
-  EXPECT_EQ(closed_step_u("MfmEntropySwitch 1\n", u_old, 1, 2, heated, 0, p), heated);
-  EXPECT_EQ(closed_step_u("MfmEntropySwitch 1\n", u_old, 1, 2, 2 * thr, 1, p), 2 * thr);
-  // A particle that was hot when its step began is judged by max(u_old / 2, u_new): with
-  // u_old / 2 above the threshold the switch stays off even though u_new is tiny.
-  EXPECT_EQ(closed_step_u("MfmEntropySwitch 1\n", 4 * thr, 1, 2, u_old, 1, p), u_old);
-  // The first closing (no step behind it, rho_sync unset) only records the density.
-  EXPECT_EQ(closed_step_u("MfmEntropySwitch 1\n", u_old, 0, 2, heated, 1, p), heated);
-}

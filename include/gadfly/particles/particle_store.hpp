@@ -60,6 +60,7 @@ class ParticleStore {
   std::vector<double> div_v_prev;     ///< div v of the previous density loop (for d(div v)/dt)
   std::vector<double> shock_r;        ///< R_i = sum_j sign(div v_j) m_j W_ij / rho_i (CD10)
   std::vector<double> grav_xi;        ///< PM07 xi of adaptive gas softening, last active step
+  std::vector<double> rho_sync;       ///< density when the current step began (entropy switch)
 
   // --- gas, MFM only (empty in SPH builds: a run pays nothing for a scheme it does not use) ---
   std::vector<Sym3> gradmat;          ///< least-squares matrix B_i = E_i^-1 (numerics.md 4.3)
@@ -68,7 +69,6 @@ class ParticleStore {
   std::vector<Vec3> grad_rho;         ///< limited gradient of rho (numerics.md 4.5-4.6)
   std::vector<Vec3> grad_p;           ///< limited gradient of P
   std::vector<Mat3> grad_vel;         ///< limited gradients of v: grad_vel[i][k] = grad v_k
-  std::vector<double> rho_sync;       ///< density when the current step began (entropy switch)
 
   /// Number of local particles of every type.
   std::size_t size() const { return pos.size(); }
@@ -91,9 +91,9 @@ class ParticleStore {
   void for_each_gas_column(F&& f) {
     f(u); f(hsml); f(rho); f(omega); f(div_v); f(curl_v); f(num_ngb); f(drho_dh); f(vsig_max);
     f(min_ngb_bin); f(thermal_pred); f(pressure); f(sound_speed); f(acc_hydro); f(dthermal_dt); f(wake_flag);
-    f(prepaid_thermal); f(thermal); f(balsara); f(alpha); f(div_v_prev); f(shock_r); f(grav_xi);
+    f(prepaid_thermal); f(thermal); f(balsara); f(alpha); f(div_v_prev); f(shock_r); f(grav_xi); f(rho_sync);
     if constexpr (config::kHydro == config::HydroKind::MFM) {
-      f(gradmat); f(n_cond); f(fce); f(grad_rho); f(grad_p); f(grad_vel); f(rho_sync);
+      f(gradmat); f(n_cond); f(fce); f(grad_rho); f(grad_p); f(grad_vel);
     }
   }
 

@@ -213,8 +213,6 @@ void MfmCounters::merge(const MfmCounters& o) {
   u_floor += o.u_floor;
   energy_returned += o.energy_returned;
   energy_unreturned += o.energy_unreturned;
-  entropy_switch += o.entropy_switch;
-  entropy_switch_energy += o.entropy_switch_energy;
 }
 
 double apply_exchange(Vec3& v, double& u, double m, const Vec3& dp, double dE, double eta,
@@ -253,7 +251,6 @@ MfmSettings read_mfm_settings(const params::ParameterSet& p) {
   s.pair.entropic_switch = p.get_int("MfmEntropicSwitch") != 0;
   s.dual_energy_eta = p.get_double("MfmDualEnergyEta");
   s.neighbour_control = p.get_int("MfmNeighbourControl") != 0;
-  s.entropy_switch = p.get_int("MfmEntropySwitch") != 0;
   if (p.get_int("SelfGravityOn") != 0) {
     // GIZMO's face-switch thresholds with self-gravity (numerics.md 4.11).
     s.pair.eps_big = 0.6;

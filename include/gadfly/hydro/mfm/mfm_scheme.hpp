@@ -33,7 +33,6 @@ struct MfmSettings {
   double dual_energy_eta = 1e-3;   ///< MfmDualEnergyEta (Bryan et al. 1995 eta_1)
   WakeUpSettings wake;             ///< WakeUpFactor, TimeBinNeighbourMaxDelta
   bool neighbour_control = false;  ///< MfmNeighbourControl (numerics.md 2.3)
-  bool entropy_switch = false;     ///< MfmEntropySwitch (numerics.md 4.11, particle level)
   // Stage-1 (GIZMO cell) limiter variant, numerics.md 4.6.1 (MfmSlopeLimiterTolerance): the
   // overshoot s, a factor on alpha_lim, and whether d_i = max(H_i, r_max) (else H_i).
   double limiter_overshoot = 0.0;
@@ -53,8 +52,6 @@ struct MfmCounters {
   std::uint64_t u_floor = 0;            ///< exchanges whose u was held at u_old / 2 (GIZMO floor)
   std::uint64_t energy_returned = 0;    ///< particles whose safeguard energy the neighbours took
   std::uint64_t energy_unreturned = 0;  ///< of those, not in full (a neighbour's u-half cap)
-  std::uint64_t entropy_switch = 0;     ///< closed steps whose u the entropy switch set
-  double entropy_switch_energy = 0;     ///< energy the entropy switch added (negative: removed)
   void merge(const MfmCounters& o);
 };
 
