@@ -71,6 +71,9 @@ void Simulation::read_initial_conditions() {
   if (settings_.box_size) opts.box_size = *settings_.box_size;
   opts.dim = kDim;
   if (settings_.ic_format != 3) throw std::logic_error("ICFormat: only 3 (HDF5) is accepted");
+  hydro::DensityOptions density_opts;  // which optional gas columns the scheme needs
+  scheme_.density_options(density_opts);
+  particles_.with_velocity_gradient = density_opts.velocity_gradient;
   io::IcData ic = io::read_initial_conditions(comm_, settings_.init_cond_file, opts, particles_);
   box_ = ic.box;
   has_smoothing_lengths_ = ic.has_smoothing_length;

@@ -397,7 +397,9 @@ IcData read_initial_conditions(const mpi::Communicator& comm, const std::string&
     if (t == 0) n_gas = hi - lo;
     n_local += hi - lo;
   }
+  const bool with_velocity_gradient = out.with_velocity_gradient;  // the caller's choice
   out = particles::ParticleStore{};
+  out.with_velocity_gradient = with_velocity_gradient;
   out.resize(n_local, n_gas);
   for (const Piece& pc : pieces)
     std::fill(out.type.begin() + pc.offset, out.type.begin() + pc.offset + pc.n,

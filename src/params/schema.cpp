@@ -292,6 +292,14 @@ std::vector<KeySpec> build_schema() {
           .restart_ok()
           .doc("SPH viscosity switch: 0 = constant ArtBulkViscConst, 1 = Balsara (1995) switch, "
                "2 = Cullen & Dehnen (2010) time-dependent alpha"),
+      flag("ViscosityReconstruction", S::Hydro)
+          .def(0)
+          .restart_ok()
+          .doc("SPH only: the viscosity sees the pair's velocity jump less what the two "
+               "particles' least-squares velocity gradients explain (linear reconstruction to "
+               "the midpoint with van Leer's limiter, after Rosswog 2015 and Frontiere et al. "
+               "2017): none in a linear flow such as a homologous collapse, most of it in a "
+               "shock. Off by default"),
       real("ViscosityAlphaMax", S::Hydro)
           .def(2.0)
           .gt(0)

@@ -147,6 +147,15 @@ gadfly_summary_check(NAME regression.gravity.free_fall.mfm.entropy_switch.radii
 gadfly_summary_check(NAME regression.gravity.free_fall.mfm.entropy_switch.adiabatic_09
                      SUMMARIES ${summary} ASSERTS "u_ratio_dev<=0.1"
                      LABELS "regression;known-failure" FIXTURES free_fall_mfm_switch)
+# SPH with the same and its viscosity on the reconstructed velocity jump (ViscosityReconstruction
+# 1): every target met, u within 10 % up to 0.9 t_ff (1.001, 1.006, 1.025, 1.093), on 1 and 2
+# ranks.
+foreach(np 1 2)
+  gadfly_regression(NAME regression.gravity.free_fall.sph.reconstructed.np${np} SCRIPT free_fall.py
+                    NP ${np} TIMEOUT 900
+                    ARGS --case sph --np ${np} --entropy-switch --adaptive-softening
+                         --viscosity-reconstruction --u-asserted-until 0.9)
+endforeach()
 # Evrard collapse: 3e4 particles to t = 0.8 (profiles) in the default suite, 1e5 to t = 3
 # (energy through the bounce) and adaptive gas softening on request.
 foreach(scheme sph mfm)

@@ -7,15 +7,16 @@ MaxSizeTimestep 0.01, snapshots at 0.3, 0.6, 0.8 and 0.9 t_ff. Cases (--case):
 
 * ``dm``: 10^4 dark-matter particles;
 * ``sph`` / ``mfm``: 10^4 gas particles with u0 = 1e-6 G M / R (pressure negligible), in the
-  build given by --gadfly (SPH: build/release, MFM: build/mfm); --adaptive-softening and, for
-  MFM, --entropy-switch (GIZMO's particle-level switch, EnergyEntropySwitch 1) are options.
+  build given by --gadfly (SPH: build/release, MFM: build/mfm); --adaptive-softening,
+  --entropy-switch (GIZMO's particle-level switch, EnergyEntropySwitch 1) and, for SPH,
+  --viscosity-reconstruction (ViscosityReconstruction 1) are options.
 
 Asserted (issue 11):
 
 * the Lagrangian radii of 10 and 50 % of the mass within 1 %, and of 90 % within 3 % (the free
   surface), of the homologous solution r0 cos^2(zeta), t = sqrt(3 / (8 pi G rho0)) (zeta +
   sin zeta cos zeta), at every snapshot up to 0.9 t_ff (scripts/gadfly_py/gravity.py); for
-  gas up to 0.6 t_ff, later ones go to --summary;
+  gas up to 0.6 t_ff or --u-asserted-until, later ones go to --summary;
 * K + U + W of energy.txt conserved to 0.5 % up to 0.9 t_ff, on the rows at the snapshot
   times, where every particle is synchronised (rows between them hold predicted velocities);
 * gas: the mass-weighted mean u of the inner half of the mass follows the adiabatic
@@ -24,12 +25,11 @@ Asserted (issue 11):
   of tests/regression/CMakeLists.txt.
 
 Why the cold gas heats: the glass's density noise and two-body encounters (eps << spacing) give
-velocity noise of 2-6 % of the infall speed, 3-20 times c_s. A conservative scheme turns the
-collisions of that noise into heat (MFM: Riemann problems at Mach 3-20; SPH: its viscosity,
-which also acts on the smooth homologous compression). MFM with the entropy switch and adaptive
-softening follows the adiabat to 1 % by 0.6 t_ff and 5 % by 0.8 t_ff; near 0.9 t_ff
-resolution-scale clumps (the Jeans mass is far below a particle mass) collapse and shock within
-one step, above the switch's threshold.
+velocity noise of 2-6 % of the infall speed, 3-20 times c_s, and SPH's viscosity also acts on
+the smooth homologous compression. A conservative scheme turns the collisions of the noise into
+heat. With adaptive softening and the entropy switch, MFM follows the adiabat to 5 % by 0.8 t_ff
+(near 0.9 t_ff resolution-scale clumps shock within one step, above the switch's threshold);
+SPH, whose viscosity then sees only the reconstructed jump, to 9 % by 0.9 t_ff.
 """
 
 from __future__ import annotations
@@ -59,6 +59,9 @@ def main() -> None:
                     help="gas softened at its kernel support (AdaptiveGasSoftening 1)")
     ap.add_argument("--entropy-switch", action="store_true",
                     help="GIZMO's particle-level energy-entropy switch (EnergyEntropySwitch 1)")
+    ap.add_argument("--viscosity-reconstruction", action="store_true",
+                    help="SPH: viscosity on the reconstructed velocity jump "
+                         "(ViscosityReconstruction 1)")
     ap.add_argument("--u-asserted-until", type=float, default=0.0,
                     help="assert the adiabatic u up to this fraction of t_ff (later: --summary)")
     args = ap.parse_args()
@@ -77,7 +80,8 @@ def main() -> None:
         "SelfGravityOn": 1, "GravityConstantInternal": 1.0, "SofteningComovingClass0": 0.005,
         "SofteningComovingClass1": 0.005, "ErrTolIntAccuracy": 0.01, "MaxSizeTimestep": 0.01,
         **({"AdaptiveGasSoftening": 1} if args.adaptive_softening else {}),
-        **({"EnergyEntropySwitch": 1} if args.entropy_switch else {})})
+        **({"EnergyEntropySwitch": 1} if args.entropy_switch else {}),
+        **({"ViscosityReconstruction": 1} if args.viscosity_reconstruction else {})})
     Runner(args).run_ok(args.ranks, [param], work, log=os.path.join(work, "gadfly.log"),
                         timeout=900)
     c = Checker(f"free-fall collapse, {args.case}, {args.ranks} rank(s)")
@@ -97,7 +101,7 @@ def main() -> None:
         t, x, m, u = read(k)
         r = lagrangian_radii(x, m, FRACTIONS)
         want = free_fall_radius(r0, t, rho0)
-        late = gas and t_want > 0.65 * T_FF
+        late = gas and t_want > max(0.6, args.u_asserted_until) * T_FF * (1 + 1e-9)
         for f, a, b in zip(FRACTIONS, r, want):
             lim = 0.03 if f == 0.9 else 0.01
             what = (f"t = {t / T_FF:.1f} t_ff: r_{int(100 * f)} {a:.4f} vs {b:.4f} "

@@ -185,6 +185,54 @@ TEST(Density, VelocityDivergenceOfSmoothField) {
   EXPECT_LT(comm.max(err_curl), 0.05 * 0.1 * k);
 }
 
+// The least-squares velocity gradient (ViscosityReconstruction), on a random set in an open box
+// with a linear field v = M x + v0: exact to round-off for every particle, also at the edges
+// where the neighbours sit on one side (grad v = G E^-1 reproduces linear fields), on 1, 2 and
+// 3 ranks. The tolerance allows the round-off of the sums and of E^-1 for N_cond up to ~1e3.
+TEST(Density, VelocityGradientExactForLinearFields) {
+  mpi::Communicator comm;
+  const Box box;  // open
+  Global g;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double M[3][3] = {{0.3, -1.2, 0.5}, {2.0, 0.1, -0.7}, {-0.4, 0.9, -1.5}};
+  for (int i = 0; i < 3000; ++i) {
+    const Vec3 x{u(rng), u(rng), u(rng)};
+    Vec3 v{0.2, -0.1, 0.3};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) v[a] += M[a][b] * x[b];
+    g.pos.push_back(x);
+    g.vel.push_back(v);
+    g.mass.push_back(1.0 / 3000);
+  }
+  particles::ParticleStore p;
+  p.with_velocity_gradient = true;
+  {
+    particles::ParticleStore q = distribute(comm, g, box);
+    p.resize(q.size(), q.n_gas());
+    p.pos = q.pos;
+    p.vel = q.vel;
+    p.vel_pred = q.vel_pred;
+    p.mass = q.mass;
+    p.id = q.id;
+    p.type = q.type;
+  }
+  ASSERT_EQ(p.grad_vel.size(), p.n_gas());
+  std::vector<std::size_t> active(p.n_gas());
+  for (std::size_t i = 0; i < active.size(); ++i) active[i] = i;
+  hydro::DensityOptions o;
+  o.des_num_ngb = 32;
+  o.max_num_ngb_deviation = 1;
+  o.guess_hsml = true;
+  o.velocity_gradient = true;
+  hydro::compute_density_impl<3, kernels::CubicSpline<3>>(comm, box, p, active, o);
+  double err = 0;
+  for (std::size_t i = 0; i < p.n_gas(); ++i)
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) err = std::max(err, std::fabs(p.grad_vel[i][a][b] - M[a][b]));
+  EXPECT_LT(comm.max(err), 1e-10);
+}
+
 // An isolated pair cannot reach 32 neighbours: H stops at MaxHsml and the particles are
 // counted as at the limit instead of looping.
 TEST(Density, IsolatedParticlesStopAtMaxHsml) {

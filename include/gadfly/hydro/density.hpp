@@ -30,6 +30,8 @@ struct DensityOptions {
   /// its condition number and face-closure error of the last gradient loop (p.n_cond, p.fce).
   bool mfm_neighbour_control = false;
   int max_iterations = 150;  ///< numerics.md 2.2 item 7
+  /// SPH (ViscosityReconstruction): the least-squares velocity gradient into p.grad_vel.
+  bool velocity_gradient = false;
 };
 
 /// Statistics of one density computation (global over ranks).

@@ -13,6 +13,7 @@
 #include "gadfly/base/error.hpp"
 #include "gadfly/hydro/density.hpp"
 #include "gadfly/hydro/h_solver.hpp"
+#include "gadfly/hydro/mfm/gradient_matrix.hpp"
 #include "gadfly/kernels/kernels.hpp"
 #include "gadfly/mpi/import_export.hpp"
 #include "gadfly/tree/octree.hpp"
@@ -40,6 +41,10 @@ struct DensitySums {
   double vsig = 0;       // max_j c_i + c_j - 3 min(0, v_ij . x_ij / r_ij) (numerics.md 5.1)
   double min_bin = 127;  // smallest time bin among the neighbours
   double count = 0;      // neighbours inside H_i
+  // Least-squares velocity gradient (SPH ViscosityReconstruction): G = sum_j W_ij v_ij x_ij^T,
+  // E = sum_j W_ij x_ij x_ij^T, grad v = G E^-1, exact for linear fields (as MFM's, H15 eq. 12).
+  Mat3 vel_moment{};
+  Sym3 pos_moment{};
 
   void add(const DensitySums& o) {
     drho_dh += o.drho_dh;
@@ -52,13 +57,17 @@ struct DensitySums {
     div += o.div;
     for (int d = 0; d < 3; ++d) curl[d] += o.curl[d];
     count += o.count;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) vel_moment[a][b] += o.vel_moment[a][b];
+    for (int k = 0; k < 6; ++k) pos_moment[k] += o.pos_moment[k];
   }
 };
 
 /// Evaluate a query against the local tree (numerics.md 2.1, 2.5). kSphSums false skips the
 /// sums only SPH reads (mass density, d rho / dH, the Cullen-Dehnen R_i and the SPH signal
-/// speed): MFM takes rho = m omega and its signal speed from the gradient loop.
-template <int Dim, class Kernel, bool kSphSums = true>
+/// speed): MFM takes rho = m omega and its signal speed from the gradient loop. kVelocityGradient
+/// adds the moments of the least-squares velocity gradient.
+template <int Dim, class Kernel, bool kSphSums = true, bool kVelocityGradient = false>
 DensitySums density_sums(const tree::Octree<Dim>& tree, const particles::ParticleStore& p,
                          const DensityQuery& q) {
   DensitySums s;
@@ -94,6 +103,11 @@ DensitySums density_sums(const tree::Octree<Dim>& tree, const particles::Particl
       s.curl[0] += dWdr_over_r * (vij[1] * dx[2] - vij[2] * dx[1]);
       s.curl[1] += dWdr_over_r * (vij[2] * dx[0] - vij[0] * dx[2]);
       s.curl[2] += dWdr_over_r * (vij[0] * dx[1] - vij[1] * dx[0]);
+      if constexpr (kVelocityGradient) {
+        for (int a = 0; a < Dim; ++a)
+          for (int b = 0; b < Dim; ++b) s.vel_moment[a][b] += W * vij[a] * dx[b];
+        mfm::add_outer<Dim>(s.pos_moment, dx, W);
+      }
     }
   });
   return s;
@@ -231,7 +245,9 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
           return DensityQuery{p.pos[i], p.vel_pred[i], p.hsml[i], p.sound_speed[i]};
         },
         [&](const DensityQuery& q) {
-          return detail::density_sums<Dim, Kernel, kSphSums>(tree, p, q);
+          return opts.velocity_gradient
+                     ? detail::density_sums<Dim, Kernel, kSphSums, true>(tree, p, q)
+                     : detail::density_sums<Dim, Kernel, kSphSums, false>(tree, p, q);
         },
         [&](std::size_t i, const DensitySums& r) { sums[slot[i]].add(r); },
         /*symmetric=*/false);
@@ -268,6 +284,12 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
       // only) is kept when larger, so the new step also respects neighbours with larger H.
       p.vsig_max[i] = std::max({s.vsig, 2 * p.sound_speed[i], p.vsig_max[i]});
       p.min_ngb_bin[i] = static_cast<std::int8_t>(s.min_bin);
+      if (opts.velocity_gradient) {
+        // grad v = G E^-1 with E's inverse regularised as MFM's (numerics.md 4.3); a singular
+        // E gives 0, and the viscosity of that particle's pairs is not reconstructed.
+        const mfm::InverseResult inv = mfm::invert_gradient_matrix<Dim>(s.pos_moment, H);
+        for (int a = 0; a < 3; ++a) p.grad_vel[i][a] = mfm::sym_mul<Dim>(inv.B, s.vel_moment[a]);
+      }
     }
     todo.swap(next);
   }

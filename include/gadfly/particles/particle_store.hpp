@@ -68,7 +68,10 @@ class ParticleStore {
   std::vector<double> fce;            ///< face-closure error FCE_i (numerics.md 4.3)
   std::vector<Vec3> grad_rho;         ///< limited gradient of rho (numerics.md 4.5-4.6)
   std::vector<Vec3> grad_p;           ///< limited gradient of P
-  std::vector<Mat3> grad_vel;         ///< limited gradients of v: grad_vel[i][k] = grad v_k
+  std::vector<Mat3> grad_vel;         ///< gradients of v: grad_vel[i][k] = grad v_k (MFM: limited)
+
+  /// SPH builds: hold grad_vel too (ViscosityReconstruction); set before the first resize.
+  bool with_velocity_gradient = false;
 
   /// Number of local particles of every type.
   std::size_t size() const { return pos.size(); }
@@ -93,8 +96,9 @@ class ParticleStore {
     f(min_ngb_bin); f(thermal_pred); f(pressure); f(sound_speed); f(acc_hydro); f(dthermal_dt); f(wake_flag);
     f(prepaid_thermal); f(thermal); f(balsara); f(alpha); f(div_v_prev); f(shock_r); f(grav_xi); f(rho_sync);
     if constexpr (config::kHydro == config::HydroKind::MFM) {
-      f(gradmat); f(n_cond); f(fce); f(grad_rho); f(grad_p); f(grad_vel);
+      f(gradmat); f(n_cond); f(fce); f(grad_rho); f(grad_p);
     }
+    if (config::kHydro == config::HydroKind::MFM || with_velocity_gradient) f(grad_vel);
   }
 
   /// Reorder: new particle k is old particle order[k]. The order must keep gas first, i.e.

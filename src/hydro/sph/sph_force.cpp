@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <type_traits>
 
 #include "gadfly/hydro/eos.hpp"
 #include "gadfly/hydro/pair_loop.hpp"
@@ -56,6 +57,37 @@ Side side_of(const particles::ParticleStore& p, std::size_t i, double gamma) {
   return s;
 }
 
+// A side with its velocity gradient, for the reconstructed viscosity (ViscosityReconstruction).
+struct SideWithGradient : Side {
+  Mat3 grad_v;
+};
+
+// The approach speed the viscosity sees, w = v_ij . x_hat < 0 (numerics.md 3.2), less what the
+// two velocity gradients explain: the linearly reconstructed jump at the pair's midpoint,
+// w - phi (g_i + g_j) / 2 with g_k = x_hat . (grad v_k) x_ij, limited by van Leer's phi =
+// 4 g_i g_j / (g_i + g_j)^2 (1 where the gradients agree, 0 where they disagree in sign)
+// after Rosswog (2015, MNRAS 448, 3628) and Frontiere et al. (2017, JCP 332, 160). A linear
+// velocity field, such as a homologous collapse, gives 0: no viscosity; a shock, where the
+// two sides' gradients differ, keeps most of it. Never more than w, never the other sign.
+inline double reconstructed_approach(const SideWithGradient& a, const SideWithGradient& b,
+                                     const Vec3& dx, double r, double w) {
+  double gi = 0, gj = 0;
+  for (int k = 0; k < kDim; ++k) {
+    double ak = 0, bk = 0;
+    for (int l = 0; l < kDim; ++l) {
+      ak += a.grad_v[k][l] * dx[l];
+      bk += b.grad_v[k][l] * dx[l];
+    }
+    gi += dx[k] * ak;
+    gj += dx[k] * bk;
+  }
+  gi /= r;
+  gj /= r;
+  const double sum = gi + gj;
+  const double phi = gi * gj > 0 ? 4 * gi * gj / (sum * sum) : 0.0;
+  return std::min(0.0, std::max(w, w - 0.5 * phi * sum));
+}
+
 // Rates of one pair: acceleration of i (a_j = -a_i m_i / m_j), entropy rates of both sides.
 struct PairRates {
   Vec3 acc_i{0, 0, 0};
@@ -64,8 +96,8 @@ struct PairRates {
 };
 
 // kSwitch: 0 constant alpha, 1 Balsara (1995), 2 Cullen & Dehnen (2010) alpha per particle.
-template <int kSwitch, bool kConduction>
-PairRates pair_rates(const Side& a, const Side& b, const Vec3& dx, double r, const SphSettings& s) {
+template <int kSwitch, bool kConduction, class S>
+PairRates pair_rates(const S& a, const S& b, const Vec3& dx, double r, const SphSettings& s) {
   PairRates out;
   double w, dw;
   double dWi = 0, dWj = 0;
@@ -86,7 +118,12 @@ PairRates pair_rates(const Side& a, const Side& b, const Vec3& dx, double r, con
   const double alpha = kSwitch == 2 ? 0.5 * (a.alpha + b.alpha) : s.alpha_visc;
   if (wij < 0) {
     const double fb = kSwitch == 1 ? 0.5 * (a.balsara + b.balsara) : 1.0;
-    visc = -0.5 * alpha * out.vsig * wij / (0.5 * (a.rho + b.rho)) * fb;  // Pi_ij >= 0
+    double w_visc = wij, vsig_visc = out.vsig;  // the time step keeps the full signal speed
+    if constexpr (std::is_same_v<S, SideWithGradient>) {
+      w_visc = reconstructed_approach(a, b, dx, r, wij);
+      vsig_visc = a.c + b.c - 3 * w_visc;
+    }
+    visc = -0.5 * alpha * vsig_visc * w_visc / (0.5 * (a.rho + b.rho)) * fb;  // Pi_ij >= 0
   }
   const double fij = 1 + a.zeta / b.mass, fji = 1 + b.zeta / a.mass;
   // dv_i/dt = -m_j [f_ij P_i/rho_i^2 dW_i + f_ji P_j/rho_j^2 dW_j + Pi dW_bar] x_hat (eq. 3.1)
@@ -130,7 +167,7 @@ struct ForceResult {
   }
 };
 
-template <int kSwitch, bool kConduction>
+template <int kSwitch, bool kConduction, bool kReconstruct>
 ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
                       const std::vector<std::size_t>& active, const SphSettings& s,
                       const SyncPoint& sp) {
@@ -150,14 +187,18 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
   }
   const double half_tick = 0.5 * sp.tick;
   // Per-particle parts of the pair terms, once per evaluation instead of once per pair.
-  std::vector<Side> sides(n_gas);
-  for (std::size_t j = 0; j < n_gas; ++j) sides[j] = side_of(p, j, s.gamma);
-  for_each_active_pair<Side, ForceResult>(
+  using SideT = std::conditional_t<kReconstruct, SideWithGradient, Side>;
+  std::vector<SideT> sides(n_gas);
+  for (std::size_t j = 0; j < n_gas; ++j) {
+    static_cast<Side&>(sides[j]) = side_of(p, j, s.gamma);
+    if constexpr (kReconstruct) sides[j].grad_v = p.grad_vel[j];
+  }
+  for_each_active_pair<SideT, ForceResult>(
       comm, gas.extents, box, p, active, sp, s.wake, [&](std::size_t i) { return sides[i]; },
-      [&](const Side& a, auto&& f) { gas.tree.for_each_symmetric(a.pos, a.radius, f); },
-      [&](const Side& a, std::size_t j, bool j_active, const Vec3& dx, double r2,
+      [&](const SideT& a, auto&& f) { gas.tree.for_each_symmetric(a.pos, a.radius, f); },
+      [&](const SideT& a, std::size_t j, bool j_active, const Vec3& dx, double r2,
           ForceResult& res) {
-        const Side& b = sides[j];
+        const SideT& b = sides[j];
         const double r = std::sqrt(r2);
         const PairRates pr = pair_rates<kSwitch, kConduction>(a, b, dx, r, s);
         const time::PairWeight w = time::pair_weight(a.sched, b.sched, sp.now);
@@ -200,6 +241,23 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
   return stats;
 }
 
+template <bool kReconstruct>
+ForceStats dispatch_switch(const mpi::Communicator& comm, const Box& box,
+                           particles::ParticleStore& p, const std::vector<std::size_t>& active,
+                           const SphSettings& s, const SyncPoint& sp, bool cond) {
+  switch (s.viscosity_switch) {
+    case 1:
+      return cond ? force_loop<1, true, kReconstruct>(comm, box, p, active, s, sp)
+                  : force_loop<1, false, kReconstruct>(comm, box, p, active, s, sp);
+    case 2:
+      return cond ? force_loop<2, true, kReconstruct>(comm, box, p, active, s, sp)
+                  : force_loop<2, false, kReconstruct>(comm, box, p, active, s, sp);
+    default:
+      return cond ? force_loop<0, true, kReconstruct>(comm, box, p, active, s, sp)
+                  : force_loop<0, false, kReconstruct>(comm, box, p, active, s, sp);
+  }
+}
+
 }  // namespace
 
 SphSettings read_sph_settings(const params::ParameterSet& p) {
@@ -211,6 +269,7 @@ SphSettings read_sph_settings(const params::ParameterSet& p) {
   s.alpha_min = p.get_double("ViscosityAlphaMin");
   s.decay_length = p.get_double("ViscosityDecayLength");
   s.alpha_cond = p.get_double("ArtCondConstant");
+  s.reconstruct_viscosity = p.get_int("ViscosityReconstruction") != 0;
   s.wake.wake_factor = p.get_double("WakeUpFactor");
   s.wake.max_bin_delta = static_cast<int>(p.get_int("TimeBinNeighbourMaxDelta"));
   return s;
@@ -272,17 +331,8 @@ ForceStats compute_forces(const mpi::Communicator& comm, const Box& box,
                           particles::ParticleStore& p, const std::vector<std::size_t>& active,
                           const SphSettings& s, const SyncPoint& sp) {
   const bool cond = s.alpha_cond > 0;
-  switch (s.viscosity_switch) {
-    case 1:
-      return cond ? force_loop<1, true>(comm, box, p, active, s, sp)
-                  : force_loop<1, false>(comm, box, p, active, s, sp);
-    case 2:
-      return cond ? force_loop<2, true>(comm, box, p, active, s, sp)
-                  : force_loop<2, false>(comm, box, p, active, s, sp);
-    default:
-      return cond ? force_loop<0, true>(comm, box, p, active, s, sp)
-                  : force_loop<0, false>(comm, box, p, active, s, sp);
-  }
+  if (s.reconstruct_viscosity) return dispatch_switch<true>(comm, box, p, active, s, sp, cond);
+  return dispatch_switch<false>(comm, box, p, active, s, sp, cond);
 }
 
 }  // namespace gadfly::hydro::sph

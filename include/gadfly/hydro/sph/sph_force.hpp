@@ -19,14 +19,15 @@ namespace gadfly::hydro::sph {
 
 /// Run-time settings of the SPH scheme.
 struct SphSettings {
-  double gamma = 5.0 / 3.0;     ///< adiabatic index
-  double alpha_visc = 1.0;      ///< ArtBulkViscConst
-  int viscosity_switch = 1;     ///< 0 constant alpha, 1 Balsara (1995), 2 Cullen & Dehnen (2010)
-  double alpha_max = 2.0;       ///< ViscosityAlphaMax (CD10)
-  double alpha_min = 0.05;      ///< ViscosityAlphaMin (CD10)
-  double decay_length = 0.05;   ///< ViscosityDecayLength (CD10)
-  double alpha_cond = 0.25;     ///< ArtCondConstant (relative to the viscosity alpha)
-  WakeUpSettings wake;          ///< WakeUpFactor, TimeBinNeighbourMaxDelta
+  double gamma = 5.0 / 3.0;    ///< adiabatic index
+  double alpha_visc = 1.0;     ///< ArtBulkViscConst
+  int viscosity_switch = 1;    ///< 0 constant alpha, 1 Balsara (1995), 2 Cullen & Dehnen (2010)
+  double alpha_max = 2.0;      ///< ViscosityAlphaMax (CD10)
+  double alpha_min = 0.05;     ///< ViscosityAlphaMin (CD10)
+  double decay_length = 0.05;  ///< ViscosityDecayLength (CD10)
+  double alpha_cond = 0.25;    ///< ArtCondConstant (relative to the viscosity alpha)
+  bool reconstruct_viscosity = false;  ///< ViscosityReconstruction (reconstructed v_ij)
+  WakeUpSettings wake;                 ///< WakeUpFactor, TimeBinNeighbourMaxDelta
 };
 
 /// Read the SPH settings from the Hydro and Time sections of the parameters.
@@ -34,7 +35,7 @@ SphSettings read_sph_settings(const params::ParameterSet& p);
 
 /// Statistics of one force evaluation (this rank).
 struct ForceStats {
-  long long pairs = 0;     ///< pair interactions evaluated
+  long long pairs = 0;  ///< pair interactions evaluated
   double tree_seconds = 0;
   double loop_seconds = 0;
 };

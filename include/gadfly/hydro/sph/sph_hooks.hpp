@@ -34,7 +34,10 @@ class SphScheme {
   /// WakeUpFactor and TimeBinNeighbourMaxDelta.
   const WakeUpSettings& wake() const { return settings_.wake; }
   /// SPH density: rho = sum_j m_j W_ij.
-  void density_options(DensityOptions& opts) const { opts.own_mass_density = false; }
+  void density_options(DensityOptions& opts) const {
+    opts.own_mass_density = false;
+    opts.velocity_gradient = settings_.reconstruct_viscosity;  // for the viscosity's v_ij
+  }
   /// Entropic function from the ICs' u, the first viscosity alpha.
   void init_gas(particles::ParticleStore& p, const std::vector<std::size_t>& gas) const;
   /// Pressure, Balsara switch and the Cullen & Dehnen alpha after the density loop (on the
