@@ -126,8 +126,10 @@ foreach(scheme sph mfm)
   gadfly_regression(NAME regression.gravity.free_fall.${scheme} SCRIPT free_fall.py NP 2
                     TIMEOUT 900 EXE ${exe} ARGS --case ${scheme} --np 2 --summary ${summary}
                     FIXTURES_SETUP free_fall_${scheme})
-  gadfly_regression(NAME regression.gravity.free_fall.${scheme}.np1 SCRIPT free_fall.py
-                    TIMEOUT 900 EXE ${exe} ARGS --case ${scheme} --np 1)
+  if(scheme STREQUAL "mfm")  # SPH on 1 rank: free_fall.sph.reconstructed.np1 below
+    gadfly_regression(NAME regression.gravity.free_fall.${scheme}.np1 SCRIPT free_fall.py
+                      TIMEOUT 900 EXE ${exe} ARGS --case ${scheme} --np 1)
+  endif()
   gadfly_summary_check(NAME regression.gravity.free_fall.${scheme}.adiabatic SUMMARIES ${summary}
                        ASSERTS "u_ratio_dev<=0.1" "radius_dev_late<=1"
                        LABELS "regression;known-failure" FIXTURES free_fall_${scheme})

@@ -41,10 +41,6 @@ struct DensitySums {
   double vsig = 0;       // max_j c_i + c_j - 3 min(0, v_ij . x_ij / r_ij) (numerics.md 5.1)
   double min_bin = 127;  // smallest time bin among the neighbours
   double count = 0;      // neighbours inside H_i
-  // Least-squares velocity gradient (SPH ViscosityReconstruction): G = sum_j W_ij v_ij x_ij^T,
-  // E = sum_j W_ij x_ij x_ij^T, grad v = G E^-1, exact for linear fields (as MFM's, H15 eq. 12).
-  Mat3 vel_moment{};
-  Sym3 pos_moment{};
 
   void add(const DensitySums& o) {
     drho_dh += o.drho_dh;
@@ -57,6 +53,21 @@ struct DensitySums {
     div += o.div;
     for (int d = 0; d < 3; ++d) curl[d] += o.curl[d];
     count += o.count;
+  }
+};
+
+/// The sums with (kVelocityGradient) or without the moments of the least-squares velocity
+/// gradient (SPH ViscosityReconstruction): G = sum_j W_ij v_ij x_ij^T, E = sum_j W_ij x_ij
+/// x_ij^T, grad v = G E^-1, exact for linear fields (as MFM's, H15 eq. 12). A loop without
+/// them carries (and sends to other ranks) only DensitySums.
+template <bool kVelocityGradient>
+struct SumsOf : DensitySums {};
+template <>
+struct SumsOf<true> : DensitySums {
+  Mat3 vel_moment{};
+  Sym3 pos_moment{};
+  void add(const SumsOf& o) {
+    DensitySums::add(o);
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) vel_moment[a][b] += o.vel_moment[a][b];
     for (int k = 0; k < 6; ++k) pos_moment[k] += o.pos_moment[k];
@@ -68,9 +79,9 @@ struct DensitySums {
 /// speed): MFM takes rho = m omega and its signal speed from the gradient loop. kVelocityGradient
 /// adds the moments of the least-squares velocity gradient.
 template <int Dim, class Kernel, bool kSphSums = true, bool kVelocityGradient = false>
-DensitySums density_sums(const tree::Octree<Dim>& tree, const particles::ParticleStore& p,
-                         const DensityQuery& q) {
-  DensitySums s;
+SumsOf<kVelocityGradient> density_sums(const tree::Octree<Dim>& tree,
+                                       const particles::ParticleStore& p, const DensityQuery& q) {
+  SumsOf<kVelocityGradient> s;
   const double H = q.radius;
   const double inv_h = 1.0 / H;
   const double norm = Kernel::kNorm * kernels::detail::ipow<Dim>(inv_h);  // C_D / H^D
@@ -170,17 +181,12 @@ void guess_smoothing_lengths(const mpi::Communicator& comm, particles::ParticleS
   }
 }
 
-}  // namespace detail
-
-/// The density loop for dimension Dim and kernel Kernel (see density.hpp); kSphSums false
-/// (MFM) needs opts.own_mass_density and leaves drho_dh and shock_r at zero.
-template <int Dim, class Kernel, bool kSphSums = true>
-DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
-                                  particles::ParticleStore& p,
-                                  const std::vector<std::size_t>& active,
-                                  const DensityOptions& opts) {
-  using detail::DensityQuery;
-  using detail::DensitySums;
+/// The density loop; compute_density_impl below chooses kVelocityGradient.
+template <int Dim, class Kernel, bool kSphSums, bool kVelocityGradient>
+DensityStats density_loop(const mpi::Communicator& comm, const Box& box,
+                          particles::ParticleStore& p, const std::vector<std::size_t>& active,
+                          const DensityOptions& opts) {
+  using DensitySums = SumsOf<kVelocityGradient>;
   DensityStats stats;
   if (!kSphSums && !opts.own_mass_density)
     GADFLY_FATAL("density loop: the MFM sums need own_mass_density (rho = m omega)");
@@ -195,7 +201,7 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
   const auto extents = mpi::DomainExtents::gather(
       comm, std::vector<Vec3>(p.pos.begin(), p.pos.begin() + n_gas), nullptr, box);
 
-  if (opts.guess_hsml) detail::guess_smoothing_lengths<Dim>(comm, p, active, opts.des_num_ngb);
+  if (opts.guess_hsml) guess_smoothing_lengths<Dim>(comm, p, active, opts.des_num_ngb);
 
   HSolverSettings hs;
   hs.dim = Dim;
@@ -214,7 +220,7 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
   std::vector<double> f_n(active.size(), 1.0);
   if (opts.mfm_neighbour_control && p.n_cond.size() >= n_gas && p.fce.size() >= n_gas) {
     for (std::size_t k = 0; k < active.size(); ++k) {
-      f_n[k] = detail::mfm_neighbour_factor(p.n_cond[active[k]], p.fce[active[k]]);
+      f_n[k] = mfm_neighbour_factor(p.n_cond[active[k]], p.fce[active[k]]);
       if (f_n[k] > 1.0) ++stats.raised;
     }
   }
@@ -245,9 +251,7 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
           return DensityQuery{p.pos[i], p.vel_pred[i], p.hsml[i], p.sound_speed[i]};
         },
         [&](const DensityQuery& q) {
-          return opts.velocity_gradient
-                     ? detail::density_sums<Dim, Kernel, kSphSums, true>(tree, p, q)
-                     : detail::density_sums<Dim, Kernel, kSphSums, false>(tree, p, q);
+          return density_sums<Dim, Kernel, kSphSums, kVelocityGradient>(tree, p, q);
         },
         [&](std::size_t i, const DensitySums& r) { sums[slot[i]].add(r); },
         /*symmetric=*/false);
@@ -284,7 +288,7 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
       // only) is kept when larger, so the new step also respects neighbours with larger H.
       p.vsig_max[i] = std::max({s.vsig, 2 * p.sound_speed[i], p.vsig_max[i]});
       p.min_ngb_bin[i] = static_cast<std::int8_t>(s.min_bin);
-      if (opts.velocity_gradient) {
+      if constexpr (kVelocityGradient) {
         // grad v = G E^-1 with E's inverse regularised as MFM's (numerics.md 4.3); a singular
         // E gives 0, and the viscosity of that particle's pairs is not reconstructed.
         const mfm::InverseResult inv = mfm::invert_gradient_matrix<Dim>(s.pos_moment, H);
@@ -324,6 +328,20 @@ DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
     throw RunError(msg);
   }
   return stats;
+}
+
+}  // namespace detail
+
+/// The density loop for dimension Dim and kernel Kernel (see density.hpp); kSphSums false
+/// (MFM) needs opts.own_mass_density and leaves drho_dh and shock_r at zero.
+template <int Dim, class Kernel, bool kSphSums = true>
+DensityStats compute_density_impl(const mpi::Communicator& comm, const Box& box,
+                                  particles::ParticleStore& p,
+                                  const std::vector<std::size_t>& active,
+                                  const DensityOptions& opts) {
+  return opts.velocity_gradient
+             ? detail::density_loop<Dim, Kernel, kSphSums, true>(comm, box, p, active, opts)
+             : detail::density_loop<Dim, Kernel, kSphSums, false>(comm, box, p, active, opts);
 }
 
 }  // namespace gadfly::hydro
