@@ -54,7 +54,8 @@ void Simulation::log_step() {
   logs_->info(s);
   logs_->timebins(s, all, gas, act, timeline_.tick_length());
   write_statistics();
-  scheme_.report_step(comm_, step_);
+  scheme_.report_step(step_);
+  entropy_switch_.report_step(comm_, step_);
   timers_.stop();
   logs_->cpu(s, timers_, comm_.size());
   timers_.new_step();

@@ -52,6 +52,7 @@ void Simulation::run() {
   if (stop_requested_ && current_time() < settings_.time_max) {  // TimeLimitCPU, synchronised
     if (last_snapshot_time_ != current_time()) write_snapshot();
     scheme_.report_run();
+    entropy_switch_.report_run();
     report_gravity();
     log::info("END: stopped by TimeLimitCPU at time " + log::format_g(current_time(), 10) +
               " after " + std::to_string(step_) +
@@ -65,6 +66,7 @@ void Simulation::run() {
     log::info("FROZEN: the frozen particles absorbed kinetic energy " +
               log::format_g(frozen_work_, 10) + " in total");
   scheme_.report_run();
+  entropy_switch_.report_run();
   report_gravity();
   log::info("END: reached TimeMax = " + std::to_string(settings_.time_max) + " after " +
             std::to_string(step_) + " steps");

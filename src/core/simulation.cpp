@@ -50,6 +50,8 @@ Simulation::Simulation(const mpi::Communicator& comm, params::ParameterSet param
       settings_(read_run_settings(params_)),
       density_settings_(read_density_settings(params_)),
       scheme_(params_),
+      entropy_switch_(params_.get_int("EnergyEntropySwitch") != 0,
+                      params_.get_double("GammaAdiabatic")),
       overwrite_(overwrite),
       decomposition_(domain::DomainParams{settings_.domain_count_slack,
                                           settings_.domain_imbalance_tolerance - 1.0,

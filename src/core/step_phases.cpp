@@ -277,7 +277,12 @@ void Simulation::finish_step() {
     // The synchronised state: everything paid so far minus what was paid beyond now.
     for (int d = 0; d < 3; ++d)
       particles_.vel_pred[i][d] = particles_.vel[i][d] - particles_.prepaid_vel[i][d];
-    if (i < particles_.n_gas()) scheme_.synchronise(particles_, i);
+    if (i < particles_.n_gas()) {
+      const double u_old = particles_.u[i];  // synchronised when the step began
+      scheme_.synchronise(particles_, i);
+      if (entropy_switch_.on())
+        set_synchronised_u(i, entropy_switch_.apply(particles_, i, u_old, particles_.u[i]));
+    }
     particles_.time_bin[i] =
         static_cast<std::int8_t>(time::bin_of_step(particles_.ti_end_new[i] - ti_current_));
     particles_.ti_begin[i] = ti_current_;
@@ -285,6 +290,15 @@ void Simulation::finish_step() {
     particles_.ti_wake[i] = -1;
   }
   if (settings_.u_floor > 0) apply_energy_floor();
+}
+
+void Simulation::set_synchronised_u(std::size_t i, double u) {
+  // MFM evolves u itself; SPH the entropic function A = (gamma - 1) u / rho^(gamma - 1).
+  const double d_thermal = scheme_.eos().thermal_change_of_du<hydro::Scheme::kThermal>(
+      particles_.rho[i], u - particles_.u[i]);
+  particles_.thermal[i] += d_thermal;
+  particles_.thermal_pred[i] += d_thermal;
+  particles_.u[i] = u;
 }
 
 void Simulation::apply_energy_floor() {
@@ -297,12 +311,7 @@ void Simulation::apply_energy_floor() {
   for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
     if (particles_.ti_begin[i] != ti_current_ || particles_.u[i] >= u_min) continue;
     const double du = u_min - particles_.u[i];
-    // MFM evolves u itself; SPH the entropic function A = (gamma - 1) u / rho^(gamma - 1).
-    const double d_thermal =
-        scheme_.eos().thermal_change_of_du<Scheme::kThermal>(particles_.rho[i], du);
-    particles_.thermal[i] += d_thermal;
-    particles_.thermal_pred[i] += d_thermal;
-    particles_.u[i] = u_min;
+    set_synchronised_u(i, u_min);
     sums[0] += 1;
     sums[1] += particles_.mass[i] * du;
   }

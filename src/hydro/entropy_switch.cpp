@@ -10,7 +10,8 @@
 
 namespace gadfly::hydro {
 
-double EntropySwitch::apply(particles::ParticleStore& p, std::size_t i, double u_new) {
+double EntropySwitch::apply(particles::ParticleStore& p, std::size_t i, double u_old,
+                            double u_new) {
   // numerics.md 4.11 (GIZMO ENERGY_ENTROPY_SWITCH_IS_ACTIVE): where the gravitational energy
   // across a particle, e_pot = m |g| dx with dx = (m / rho)^(1/D), dwarfs its thermal energy,
   // 0.01 e_pot > m max(u_old / 2, u_new), the step's u change is the adiabatic one alone.
@@ -20,7 +21,7 @@ double EntropySwitch::apply(particles::ParticleStore& p, std::size_t i, double u
   // noise far above c_s shock-heats a gas whose u is negligible (numerics.md 8.11); a real
   // shock heats above the threshold in its first step and keeps its energy equation.
   constexpr double kCoefficient = 0.01;
-  const double u_old = p.u[i], rho_old = p.rho_sync[i], rho = p.rho[i];
+  const double rho_old = p.rho_sync[i], rho = p.rho[i];
   double u = u_new;
   if (rho_old > 0 && rho > 0) {  // not at the first closing (no step behind it)
     const Vec3& g = p.acc_grav[i];

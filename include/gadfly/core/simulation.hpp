@@ -16,6 +16,7 @@
 #include "gadfly/core/run_settings.hpp"
 #include "gadfly/domain/decomposition.hpp"
 #include "gadfly/gravity/gravity_tree.hpp"
+#include "gadfly/hydro/entropy_switch.hpp"
 #include "gadfly/hydro/scheme.hpp"
 #include "gadfly/io/output_schedule.hpp"
 #include "gadfly/log/log_files.hpp"
@@ -65,6 +66,9 @@ class Simulation {
   void log_step();
   void check_run_limits();
   void apply_energy_floor();
+  /// Set the synchronised u of gas particle i that has just closed its step, booking the change
+  /// on the scheme's thermal variable and its drift copy (the prepaid part is kept).
+  void set_synchronised_u(std::size_t i, double u);
 
   /// Phases of cpu.txt, in the order of the timer names given in the constructor.
   enum Phase : std::size_t {
@@ -110,8 +114,9 @@ class Simulation {
   params::ParameterSet params_;
   RunSettings settings_;
   DensitySettings density_settings_;
-  hydro::Scheme scheme_;               ///< the hydro scheme's hooks (hydro/scheme.hpp)
-  gravity::GravityStats grav_totals_;  ///< the run's tree-gravity work (report_gravity)
+  hydro::Scheme scheme_;                 ///< the hydro scheme's hooks (hydro/scheme.hpp)
+  hydro::EntropySwitch entropy_switch_;  ///< EnergyEntropySwitch (numerics.md 4.11)
+  gravity::GravityStats grav_totals_;    ///< the run's tree-gravity work (report_gravity)
   bool overwrite_;
 
   Box box_;

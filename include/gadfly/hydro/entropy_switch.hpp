@@ -1,6 +1,7 @@
 /// @file entropy_switch.hpp  GIZMO's particle-level energy-entropy switch (EnergyEntropySwitch,
 /// numerics.md 4.11), for SPH and MFM: a cold, gravity-dominated gas particle closing its step
-/// takes the adiabatic u instead of the one its energy equation gave.
+/// takes the adiabatic u instead of the one its energy equation gave. The run applies it to the
+/// synchronised state, as it applies the energy floor (Simulation::finish_step).
 #pragma once
 
 #include <cstddef>
@@ -21,8 +22,8 @@ class EntropySwitch {
   bool on() const { return on_; }
   /// The synchronised u of gas particle i closing its step, given the energy equation's u_new:
   /// the adiabat u_old (rho / rho_old)^(gamma - 1) where 0.01 |g| dx > max(u_old / 2, u_new),
-  /// else u_new. p.u holds u_old, p.rho_sync rho_old; records rho for the next step.
-  double apply(particles::ParticleStore& p, std::size_t i, double u_new);
+  /// else u_new. p.rho_sync holds rho_old; records rho for the next step.
+  double apply(particles::ParticleStore& p, std::size_t i, double u_old, double u_new);
   /// One log line for a step in which the switch fired (collective: counts over all ranks).
   void report_step(const mpi::Communicator& comm, long long step);
   /// The run's totals, if it ever fired.

@@ -15,7 +15,7 @@
 ///   compute_forces(comm, box, p, active, sp)    the pair loop (impulses, rates, wake-ups)
 ///   drift_velocity(p, i, dt)                    velocity a gas particle drifts with
 ///   synchronise(p, i)                           synchronised thermal state when a step closes
-///   report_step(comm, step), report_run()       its counters, if any (report_step collective)
+///   report_step(step), report_run()             its counters, if any
 #pragma once
 
 #include <cmath>

@@ -12,8 +12,7 @@ namespace gadfly::hydro::mfm {
 MfmScheme::MfmScheme(const params::ParameterSet& p)
     : settings_(read_mfm_settings(p)),
       eos_{settings_.pair.gamma},
-      courant_fac_(p.get_double("CourantFac")),
-      entropy_switch_(p.get_int("EnergyEntropySwitch") != 0, settings_.pair.gamma) {}
+      courant_fac_(p.get_double("CourantFac")) {}
 
 std::string MfmScheme::description() const {
   return std::string(config::kHydroName) + " (Riemann " + std::string(config::kRiemannName) +
@@ -36,16 +35,6 @@ LoopTimes MfmScheme::compute_forces(const mpi::Communicator& comm, const Box& bo
   exchange_energy_error_ = st.exchange_energy_error;
   max_exchange_energy_error_ = std::max(max_exchange_energy_error_, exchange_energy_error_);
   return {st.tree_seconds, st.loop_seconds};
-}
-
-void MfmScheme::report_step(const mpi::Communicator& comm, long long step) {
-  report(false, step);
-  entropy_switch_.report_step(comm, step);
-}
-
-void MfmScheme::report_run() {
-  report(true, 0);
-  entropy_switch_.report_run();
 }
 
 void MfmScheme::report(bool final_report, long long step) {

@@ -8,8 +8,7 @@ namespace gadfly::hydro::sph {
 SphScheme::SphScheme(const params::ParameterSet& p)
     : settings_(read_sph_settings(p)),
       eos_{settings_.gamma},
-      courant_fac_(p.get_double("CourantFac")),
-      entropy_switch_(p.get_int("EnergyEntropySwitch") != 0, settings_.gamma) {}
+      courant_fac_(p.get_double("CourantFac")) {}
 
 std::string SphScheme::description() const {
   return std::string(config::kHydroName);

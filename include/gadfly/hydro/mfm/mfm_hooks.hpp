@@ -10,7 +10,6 @@
 
 #include "gadfly/base/box.hpp"
 #include "gadfly/hydro/density.hpp"
-#include "gadfly/hydro/entropy_switch.hpp"
 #include "gadfly/hydro/eos.hpp"
 #include "gadfly/hydro/mfm/mfm_scheme.hpp"
 #include "gadfly/hydro/mfm/neighbour_lists.hpp"
@@ -73,21 +72,14 @@ class MfmScheme {
   /// Synchronised u of a particle closing its step. MFM books the prepaid part as total
   /// specific energy: u = e - e_prepaid - v_sync^2/2 with e = u_mid + v_mid^2/2, so the
   /// synchronised state holds exactly what was paid (vel_pred is already synchronised).
-  /// EnergyEntropySwitch may replace it by the adiabat (entropy_switch.hpp); the change is
-  /// booked on u itself, the prepaid part kept (as by the energy floor).
-  void synchronise(particles::ParticleStore& p, std::size_t i) {
+  void synchronise(particles::ParticleStore& p, std::size_t i) const {
     double v2 = 0, w2 = 0;
     for (int d = 0; d < 3; ++d) {
       v2 += p.vel[i][d] * p.vel[i][d];
       w2 += p.vel_pred[i][d] * p.vel_pred[i][d];
     }
-    double u = p.thermal[i] + 0.5 * v2 - p.prepaid_thermal[i] - 0.5 * w2;
-    if (entropy_switch_.on()) {
-      const double u_switched = entropy_switch_.apply(p, i, u);
-      p.thermal[i] += u_switched - u;
-      u = u_switched;
-    }
-    p.thermal_pred[i] = p.u[i] = u;
+    p.thermal_pred[i] = p.thermal[i] + 0.5 * v2 - p.prepaid_thermal[i] - 0.5 * w2;
+    p.u[i] = p.thermal_pred[i];
   }
   /// After a gravity kick of particle i (velocity and prepaid velocity were v_old and
   /// prepaid_old): E changes by the kinetic energy of the gravity kick applied to the
@@ -112,10 +104,10 @@ class MfmScheme {
     p.thermal[i] -= cross;
     p.prepaid_thermal[i] += 0.5 * (dv2 - dw2) - cross;
   }
-  /// The safeguard counters of the step, if a serious one fired (never silent; collective).
-  void report_step(const mpi::Communicator& comm, long long step);
+  /// The safeguard counters of the step, if a serious one fired (never silent).
+  void report_step(long long step) { report(false, step); }
   /// The run's totals.
-  void report_run();
+  void report_run() { report(true, 0); }
 
  private:
   void report(bool final_report, long long step);
@@ -128,7 +120,6 @@ class MfmScheme {
   NeighbourLists lists_;                  ///< gradient loop -> flux loop, one sync point
   double exchange_energy_error_ = 0;      ///< relative energy change of this exchange
   double max_exchange_energy_error_ = 0;  ///< largest of the run
-  EntropySwitch entropy_switch_;          ///< EnergyEntropySwitch (numerics.md 4.11)
 };
 
 }  // namespace gadfly::hydro::mfm

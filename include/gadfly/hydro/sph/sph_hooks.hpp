@@ -8,7 +8,6 @@
 
 #include "gadfly/base/box.hpp"
 #include "gadfly/hydro/density.hpp"
-#include "gadfly/hydro/entropy_switch.hpp"
 #include "gadfly/hydro/eos.hpp"
 #include "gadfly/hydro/pair_loop.hpp"
 #include "gadfly/hydro/scheme_hooks.hpp"
@@ -58,37 +57,22 @@ class SphScheme {
   Vec3 drift_velocity(const particles::ParticleStore& p, std::size_t i, double) const {
     return p.vel[i];
   }
-  /// Synchronised entropic function and u of a particle closing its step. EnergyEntropySwitch
-  /// may hold the entropic function of the step's start instead (entropy_switch.hpp), the
-  /// prepaid part kept.
-  void synchronise(particles::ParticleStore& p, std::size_t i) {
-    const double a_sync = p.thermal[i] - p.prepaid_thermal[i];
-    double a = a_sync, u = eos_.u_of<kThermal>(p.rho[i], a_sync);
-    if (entropy_switch_.on()) {
-      const double u_switched = entropy_switch_.apply(p, i, u);
-      if (u_switched != u) {
-        u = u_switched;
-        a = eos_.entropy_from_u(p.rho[i], u);
-        p.thermal[i] += a - a_sync;
-      }
-    }
-    p.thermal_pred[i] = a;
-    p.u[i] = u;
+  /// Synchronised entropic function and u of a particle closing its step.
+  void synchronise(particles::ParticleStore& p, std::size_t i) const {
+    p.thermal_pred[i] = p.thermal[i] - p.prepaid_thermal[i];
+    p.u[i] = eos_.u_of<kThermal>(p.rho[i], p.thermal_pred[i]);
   }
   /// A gravity kick changes only the velocity (entropy formulation, numerics.md 6.4).
   void gravity_kick(particles::ParticleStore&, std::size_t, const Vec3&, const Vec3&) const {}
-  /// The entropy switch's line, if it fired (collective).
-  void report_step(const mpi::Communicator& comm, long long step) {
-    entropy_switch_.report_step(comm, step);
-  }
-  /// Its run totals.
-  void report_run() const { entropy_switch_.report_run(); }
+  /// SPH has no per-step counters.
+  void report_step(long long) {}
+  /// Nor run totals.
+  void report_run() {}
 
  private:
   SphSettings settings_;
   IdealGas eos_;
   double courant_fac_;
-  EntropySwitch entropy_switch_;  ///< EnergyEntropySwitch (numerics.md 4.11)
 };
 
 }  // namespace gadfly::hydro::sph
