@@ -24,6 +24,19 @@ std::vector<double> Simulation::adaptive_xi() const {
   return xi;
 }
 
+bool Simulation::keep_gravity_tree() const {
+  if (!settings_.self_gravity || !grav_tree_.built() || settings_.tree_update_frequency <= 0)
+    return false;
+  // GADGET-2's rule, looking one step ahead: rebuild once the forces of this step and those
+  // computed on the kept tree since its build reach the given fraction of all particles (so a
+  // step with many active particles gets a new tree, and a run of small steps shares one).
+  long long counts[2] = {0, static_cast<long long>(particles_.size())};
+  for (std::size_t i = 0; i < particles_.size(); ++i) counts[0] += is_active(i) ? 1 : 0;
+  comm_.allreduce(counts, 2, mpi::Op::Sum);
+  return double(forces_on_kept_tree_ + counts[0]) <
+         settings_.tree_update_frequency * static_cast<double>(counts[1]);
+}
+
 double Simulation::total_acceleration(std::size_t i) const {
   Vec3 a = particles_.acc_grav[i];
   if (i < particles_.n_gas())
@@ -69,29 +82,38 @@ void Simulation::compute_self_gravity(const std::vector<std::size_t>& active, bo
   }
   gravity::TreeSettings s = settings_.gravity;
   s.G = settings_.units.gravity_internal;
-  // GADGET: the first force computation has no |a_old| and uses the geometric criterion; with
-  // the relative criterion it is repeated with the |a| it found.
-  if (first) {
-    gravity::TreeSettings geo = s;
-    geo.opening = gravity::Opening::Geometric;
-    gravity::compute_tree_gravity(comm_, particles_, h_soft, a_old, active, geo, xi_or_null);
-    if (s.opening == gravity::Opening::Geometric) return;
-    // |a_old| of the repeat includes the external field, as every later one does.
-    for (std::size_t i : active) {
-      Vec3 a = particles_.acc_grav[i];
-      if (settings_.external.active()) settings_.external.add(particles_.pos[i], a);
-      if (i < particles_.n_gas())
-        for (int d = 0; d < 3; ++d) a[d] += particles_.acc_hydro[i][d];
-      a_old[i] = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-    }
+  // A new tree after every exchange of particles (update_domain), else the kept one with its
+  // moments recomputed at the drifted positions.
+  const bool kept = grav_tree_.built();
+  if (kept) {
+    tree_refresh_seconds_ += grav_tree_.refresh(particles_, h_soft, xi_or_null);
+    ++tree_refreshes_;
+  } else {
+    grav_totals_.build_seconds += grav_tree_.build(comm_, particles_, h_soft, xi_or_null, s);
+    ++tree_builds_;
   }
-  const gravity::GravityStats st =
-      gravity::compute_tree_gravity(comm_, particles_, h_soft, a_old, active, s, xi_or_null);
+  // GADGET: the first force computation has no |a_old| and uses the geometric criterion; with
+  // the relative criterion it is repeated with the |a| it found (on the same tree).
+  gravity::TreeSettings geo = s;
+  geo.opening = gravity::Opening::Geometric;
+  gravity::GravityStats st;
+  if (first) st = grav_tree_.compute(comm_, particles_, h_soft, a_old, active, geo, xi_or_null);
+  if (!first || s.opening == gravity::Opening::Relative) {
+    if (first)  // |a_old| of the repeat includes the external field, as every later one does
+      for (std::size_t i : active) {
+        Vec3 a = particles_.acc_grav[i];
+        if (settings_.external.active()) settings_.external.add(particles_.pos[i], a);
+        if (i < particles_.n_gas())
+          for (int d = 0; d < 3; ++d) a[d] += particles_.acc_hydro[i][d];
+        a_old[i] = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+      }
+    st = grav_tree_.compute(comm_, particles_, h_soft, a_old, active, s, xi_or_null);
+  }
+  forces_on_kept_tree_ = kept ? forces_on_kept_tree_ + st.targets : 0;
   grav_totals_.targets += st.targets;
   grav_totals_.node_terms += st.node_terms;
   grav_totals_.particle_terms += st.particle_terms;
   grav_totals_.exported += st.exported;
-  grav_totals_.build_seconds += st.build_seconds;
   grav_totals_.walk_seconds += st.walk_seconds;
   if (first && st.targets > 0)
     log::info("GRAVITY: tree with " + std::string(s.quadrupole ? "quadrupoles" : "monopoles") +
@@ -134,15 +156,20 @@ std::vector<double> Simulation::current_potential() {
 void Simulation::report_gravity() const {
   if (!settings_.self_gravity || grav_totals_.targets == 0) return;
   // Core-seconds over all ranks per particle force (the benchmark's figure, scripts/).
-  const double core_s = comm_.sum(grav_totals_.build_seconds + grav_totals_.walk_seconds);
+  const double core_s =
+      comm_.sum(grav_totals_.build_seconds + tree_refresh_seconds_ + grav_totals_.walk_seconds);
   const double n = double(grav_totals_.targets);
   log::info("GRAVITY totals: " + std::to_string(grav_totals_.targets) + " particle forces, " +
             log::format_g(grav_totals_.node_terms / n, 5) + " nodes and " +
             log::format_g(grav_totals_.particle_terms / n, 5) + " particles per force, " +
             log::format_g(1e6 * core_s / n, 5) + " us per particle per force (tree build " +
-            log::format_g(1e6 * comm_.sum(grav_totals_.build_seconds) / n, 4) + ", walk " +
+            log::format_g(1e6 * comm_.sum(grav_totals_.build_seconds) / n, 4) + ", refresh " +
+            log::format_g(1e6 * comm_.sum(tree_refresh_seconds_) / n, 4) + ", walk " +
             log::format_g(1e6 * comm_.sum(grav_totals_.walk_seconds) / n, 4) +
-            "; core-us over all ranks), " + std::to_string(grav_totals_.exported) + " exports");
+            "; core-us over all ranks), " + std::to_string(grav_totals_.exported) + " exports, " +
+            std::to_string(tree_builds_) + " tree builds and " + std::to_string(tree_refreshes_) +
+            " refreshes (TreeDomainUpdateFrequency " +
+            log::format_g(settings_.tree_update_frequency, 4) + ")");
 }
 
 void Simulation::kick() {

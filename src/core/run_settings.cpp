@@ -46,6 +46,7 @@ RunSettings read_run_settings(const params::ParameterSet& p) {
   s.top_node_factor = p.get_double("TopNodeFactor");
   s.domain_count_slack = p.get_double("DomainCountSlack");
   s.active_frac_new_decomp = p.get_double("ActivePartFracForNewDomainDecomp");
+  s.tree_update_frequency = p.get_double("TreeDomainUpdateFrequency");
   s.time_limit_cpu = p.get_double("TimeLimitCPU");
   s.flush_cpu_time_diff = p.get_double("FlushCpuTimeDiff");
   s.max_mem_size_mb = p.get_int("MaxMemSize");

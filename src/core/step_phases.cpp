@@ -107,6 +107,14 @@ void Simulation::drift_to(IntTime ti) {
 void Simulation::update_domain() {
   log::ScopedTimer t(timers_, kDomain);
   domain::BalanceReport r;
+  // GADGET-2: between rebuilds of the gravity tree the particles stay on their ranks (the hydro
+  // loops find them by the ranks' actual extents) and keep their order, which the tree needs.
+  if (keep_gravity_tree()) {
+    r = decomposition_.balance(comm_, particles_);
+    logs_->domain(step_, current_time(), r.count_imbalance, r.cost_imbalance);
+    return;
+  }
+  grav_tree_.clear();  // the exchange re-sorts the store
   // GADGET-4: the balance is tested (and the decomposition redone) only at sync points where
   // at least ActivePartFracForNewDomainDecomp of all particles are active.
   bool test_balance = true;

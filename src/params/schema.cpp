@@ -570,6 +570,16 @@ std::vector<KeySpec> build_schema() {
           .doc("test the balance (DomainImbalanceTolerance) and redo the decomposition only at "
                "sync points where at least this fraction of all particles is active (0 = at "
                "every sync point)"),
+      real("TreeDomainUpdateFrequency", S::Domain)
+          .def(0.1)
+          .ge(0)
+          .restart_ok()
+          .doc("self-gravity (GADGET-2): the gravity tree is rebuilt, and particles change rank, "
+               "only at sync points where the forces of the step and those computed on the kept "
+               "tree since its build reach this fraction of all particles; in between the "
+               "tree's moments are recomputed from the drifted particles (0 = rebuild and "
+               "exchange at every sync point; values other than 0 and the default need "
+               "SelfGravityOn 1)"),
       real("DomainCountSlack", S::Domain)
           .def(0.1)
           .ge(0)
@@ -630,7 +640,6 @@ std::string_view foreign_key_hint(std::string_view name) {
   static const std::unordered_map<std::string_view, std::string_view> hints = {
       {"PeriodicBoundariesOn", "GADGET-2 key: gadfly makes the box periodic when BoxSize > 0"},
       {"NumFilesWrittenInParallel", "GADGET-2 key: use MaxFilesWithConcurrentIO"},
-      {"TreeDomainUpdateFrequency", "GADGET-2 key: use ActivePartFracForNewDomainDecomp"},
       {"TypeOfTimestepCriterion", "GADGET-2 key without effect: remove it"},
       {"EnergyFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
       {"InfoFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
@@ -730,6 +739,15 @@ void cross_check(const ParameterSetBuilder& set, const std::string& file,
     errors.push_back(where(file, v.line("AdaptiveGasSoftening")) +
                      ": key 'AdaptiveGasSoftening' is 1 but SelfGravityOn is 0: adaptive "
                      "softening acts on self-gravity only; expected SelfGravityOn 1");
+  // Without a gravity tree the default (and 0) are inert; another value would act on nothing.
+  if (v.has("TreeDomainUpdateFrequency") && v.line("TreeDomainUpdateFrequency") > 0 &&
+      v.d("TreeDomainUpdateFrequency") != 0 && v.d("TreeDomainUpdateFrequency") != 0.1 &&
+      !(v.has("SelfGravityOn") && v.i("SelfGravityOn") == 1))
+    errors.push_back(where(file, v.line("TreeDomainUpdateFrequency")) +
+                     ": key 'TreeDomainUpdateFrequency' is " +
+                     format_double(v.d("TreeDomainUpdateFrequency")) +
+                     " but SelfGravityOn is 0: it sets how often the gravity tree is rebuilt; "
+                     "expected SelfGravityOn 1 or no such line");
 
   // Each external potential takes the keys it uses, with positive values, and no others.
   if (v.has("ExternalPotentialType")) {

@@ -111,6 +111,7 @@ endforeach()
 # 3. Ballistic drift in a periodic 2 x 1 x 0.5 box, on 1 and 3 ranks (one driver).
 gadfly_regression(NAME regression.ballistic_drift SCRIPT ballistic_drift.py NP 3)
 gadfly_regression(NAME regression.gravity.plummer SCRIPT plummer_gravity.py NP 2 TIMEOUT 3600)
+gadfly_regression(NAME regression.gravity.tree_update SCRIPT tree_update.py NP 2 TIMEOUT 900)
 foreach(np 1 2)
   gadfly_regression(NAME regression.gravity.free_fall.dm.np${np} SCRIPT free_fall.py NP ${np}
                     TIMEOUT 900 ARGS --case dm --np ${np})

@@ -2,7 +2,8 @@
 // sphere and on a clustered set with a density contrast above 1e4, for the relative and the
 // geometric opening criteria; and rank independence: the same particles split over the ranks
 // in three ways (all on rank 0 = the one-rank tree, interleaved, slabs) give the same forces to
-// round-off. Runs on 1, 2 and 3 ranks.
+// round-off; and a tree refreshed after the particles drifted (GravityTree::refresh): as accurate
+// as a new one, and as rank independent. Runs on 1, 2 and 3 ranks.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -183,6 +184,48 @@ std::pair<double, double> errors(const std::map<ParticleId, Force>& tree,
   return {e[e.size() / 2], e[std::size_t(0.99 * (e.size() - 1))]};
 }
 
+// Forces by ID from a GravityTree built at the positions of `all` and refreshed at those of
+// `moved` (same bodies, drifted), the walk's |a_old| from a geometric pass on the built tree.
+std::map<ParticleId, Force> refreshed_forces(const Communicator& comm, const std::vector<Body>& all,
+                                             const std::vector<Body>& moved, int how, double h,
+                                             const TreeSettings& s) {
+  auto p = share(comm, all, how);
+  std::vector<std::size_t> targets(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) targets[i] = i;
+  const std::vector<double> hs(p.size(), h);
+  std::vector<double> a_old(p.size(), 0.0);
+  gadfly::gravity::GravityTree tree;
+  tree.build(comm, p, hs, nullptr, s);
+  TreeSettings geo = s;
+  geo.opening = Opening::Geometric;
+  tree.compute(comm, p, hs, a_old, targets, geo);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    a_old[i] = norm(p.acc_grav[i]);
+    p.pos[i] = moved[p.id[i] - 1].pos;  // ids are 1 + index
+  }
+  tree.refresh(p, hs, nullptr);
+  tree.compute(comm, p, hs, a_old, targets, s);
+  struct Rec {
+    ParticleId id;
+    Force f;
+  };
+  std::vector<Rec> mine;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    mine.push_back({p.id[i], {p.acc_grav[i], p.potential[i]}});
+  std::map<ParticleId, Force> out;
+  for (const Rec& r : comm.allgatherv(mine)) out[r.id] = r.f;
+  return out;
+}
+
+// The bodies displaced by independent Gaussian steps of rms `step` per axis.
+std::vector<Body> drifted(std::vector<Body> b, double step, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, step);
+  for (Body& x : b)
+    for (int a = 0; a < 3; ++a) x.pos[a] += g(rng);
+  return b;
+}
+
 TEST(GravityTree, SofteningMatchesNewtonOutsideSupportAndPlummerAtZero) {
   double f, p;
   gadfly::gravity::softened_pair(4.0, 1.0, f, p);  // r = 2 > h
@@ -266,6 +309,67 @@ TEST(GravityTree, ForcesDoNotDependOnHowParticlesAreSplit) {
     }
     // Same tree, same moments, same opening decisions: only the order of the final sums
     // differs (home rank, then the others), i.e. a few ulps of the sum of ~1e3 terms.
+    EXPECT_LT(worst, 1e-12) << "split " << how;
+  }
+}
+
+TEST(GravityTree, RefreshedAfterDriftMatchesDirectSum) {
+  Communicator comm;
+  const auto all = plummer(20000, 15);
+  // Steps of rms 0.03 a per axis: half the mean spacing at the centre (n = 2e4, rho(0) = 0.24),
+  // the drift between rebuilds of particles in the fastest bins; cells grow to hold them.
+  const auto moved = drifted(all, 0.03, 16);
+  const double h = 2.8 * 0.01;
+  TreeSettings s;
+  const auto ref = direct(moved, h);
+  const auto [median, p99] = errors(refreshed_forces(comm, all, moved, 2, h, s), ref);
+  const auto [median_new, p99_new] = errors(tree_forces(comm, moved, 2, h, s), ref);
+  if (comm.rank() == 0)
+    std::printf(
+        "Plummer 2e4 drifted 0.03: refreshed tree median %.3g, 99%% %.3g; new tree %.3g, "
+        "%.3g\n",
+        median, p99, median_new, p99_new);
+  // The targets hold for the refreshed tree as for a new one.
+  EXPECT_LE(median, 1e-3);
+  EXPECT_LE(p99, 3.2e-3);
+}
+
+TEST(GravityTree, RefreshWithoutDriftGivesTheBuildsForces) {
+  Communicator comm;
+  const auto all = clustered(6000, 17);
+  const double h = 2.8 * 1e-4;
+  TreeSettings s;
+  const auto built = tree_forces(comm, all, 1, h, s);
+  const auto refreshed = refreshed_forces(comm, all, all, 1, h, s);
+  double worst = 0;
+  for (const auto& [id, f] : built) {
+    const Force& g = refreshed.at(id);
+    worst = std::max(
+        worst, norm({g.acc[0] - f.acc[0], g.acc[1] - f.acc[1], g.acc[2] - f.acc[2]}) / norm(f.acc));
+  }
+  // Same moments, same cells (no particle left its cell): the same forces, up to the order of
+  // the final sums as in ForcesDoNotDependOnHowParticlesAreSplit.
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST(GravityTree, RefreshedForcesDoNotDependOnHowParticlesAreSplit) {
+  Communicator comm;
+  const auto all = clustered(6000, 18);
+  const auto moved = drifted(all, 2e-3, 19);  // beyond the small clumps' cells
+  const double h = 2.8 * 1e-4;
+  TreeSettings s;
+  const auto one = refreshed_forces(comm, all, moved, 0, h, s);
+  for (int how = 1; how <= 2; ++how) {
+    const auto other = refreshed_forces(comm, all, moved, how, h, s);
+    double worst = 0;
+    for (const auto& [id, f] : one) {
+      const Force& g = other.at(id);
+      worst =
+          std::max(worst, norm({g.acc[0] - f.acc[0], g.acc[1] - f.acc[1], g.acc[2] - f.acc[2]}) /
+                              norm(f.acc));
+      worst = std::max(worst, std::fabs(g.pot - f.pot) / std::fabs(f.pot));
+    }
+    // A refresh combines the same children in the same order whatever the split (round-off).
     EXPECT_LT(worst, 1e-12) << "split " << how;
   }
 }

@@ -338,6 +338,18 @@ TEST(ParamsParse, AdaptiveGasSofteningNeedsSelfGravity) {
   }
 }
 
+TEST(ParamsParse, TreeDomainUpdateFrequencyNeedsSelfGravity) {
+  EXPECT_EQ(only_error(parse(kMinimal + "TreeDomainUpdateFrequency 0.3\n")),
+            "run.param:5: key 'TreeDomainUpdateFrequency' is 0.3 but SelfGravityOn is 0: it sets "
+            "how often the gravity tree is rebuilt; expected SelfGravityOn 1 or no such line");
+  // The default and 0 (a new tree at every sync point) are what a run without a tree does.
+  EXPECT_TRUE(parse(kMinimal + "TreeDomainUpdateFrequency 0.1\n").ok());
+  EXPECT_TRUE(parse(kMinimal + "TreeDomainUpdateFrequency 0\n").ok());
+  if (gadfly::kDim == 3) {
+    EXPECT_TRUE(parse(kMinimal + "TreeDomainUpdateFrequency 0.3\nSelfGravityOn 1\n").ok());
+  }
+}
+
 TEST(ParamsParse, KeysNotImplementedYetRefusedByName) {
   // GADGET-4 keys whose module does not exist yet: refused, never accepted and ignored.
   EXPECT_EQ(only_error(parse(kMinimal + "SofteningMaxPhysClass1 0.5\n")),

@@ -44,15 +44,16 @@ struct RunSettings {
   /// Whether anything gravitates (self-gravity or an external field).
   bool gravity_on() const { return self_gravity || external.active(); }
   double domain_imbalance_tolerance = 1.1;
-  double top_node_factor = 32;        ///< TopNodeFactor
-  double domain_count_slack = 0.1;    ///< DomainCountSlack
-  double active_frac_new_decomp = 0;  ///< ActivePartFracForNewDomainDecomp
-  double time_limit_cpu = 1e9;        ///< TimeLimitCPU, s
-  double flush_cpu_time_diff = 0;     ///< FlushCpuTimeDiff, s
-  long long max_mem_size_mb = 0;      ///< MaxMemSize per rank (0 = no limit)
-  double init_gas_temp = 0;           ///< InitGasTemp, K (0 = off)
-  double u_init = 0;                  ///< its specific energy (internal units)
-  double u_floor = 0;                 ///< max(MinEgySpec, u(MinGasTemp)), internal units
+  double top_node_factor = 32;         ///< TopNodeFactor
+  double domain_count_slack = 0.1;     ///< DomainCountSlack
+  double active_frac_new_decomp = 0;   ///< ActivePartFracForNewDomainDecomp
+  double tree_update_frequency = 0.1;  ///< TreeDomainUpdateFrequency (self-gravity)
+  double time_limit_cpu = 1e9;         ///< TimeLimitCPU, s
+  double flush_cpu_time_diff = 0;      ///< FlushCpuTimeDiff, s
+  long long max_mem_size_mb = 0;       ///< MaxMemSize per rank (0 = no limit)
+  double init_gas_temp = 0;            ///< InitGasTemp, K (0 = off)
+  double u_init = 0;                   ///< its specific energy (internal units)
+  double u_floor = 0;                  ///< max(MinEgySpec, u(MinGasTemp)), internal units
   UnitSystem units;
   double omega0 = 0, omega_lambda = 0, omega_baryon = 0, hubble_param = 1;
 };

@@ -107,6 +107,9 @@ class Simulation {
   std::vector<double> adaptive_xi() const;
   /// |a| of particle i from its last force computations (gravity + hydro).
   double total_acceleration(std::size_t i) const;
+  /// Whether the gravity tree is kept (refreshed) at this sync point instead of rebuilt, so that
+  /// particles keep their ranks (collective; TreeDomainUpdateFrequency).
+  bool keep_gravity_tree() const;
   /// The sync point at tick now for the scheme's loops (next_sync: now until known).
   hydro::SyncPoint sync_point(IntTime now) const { return {now, now, timeline_.tick_length()}; }
 
@@ -117,6 +120,10 @@ class Simulation {
   hydro::Scheme scheme_;                 ///< the hydro scheme's hooks (hydro/scheme.hpp)
   hydro::EntropySwitch entropy_switch_;  ///< EnergyEntropySwitch (numerics.md 4.11)
   gravity::GravityStats grav_totals_;    ///< the run's tree-gravity work (report_gravity)
+  gravity::GravityTree grav_tree_;       ///< kept between rebuilds (TreeDomainUpdateFrequency)
+  long long forces_on_kept_tree_ = 0;  ///< all ranks: forces on the refreshed tree since its build
+  long long tree_builds_ = 0, tree_refreshes_ = 0;  ///< the run's builds and refreshes
+  double tree_refresh_seconds_ = 0;                 ///< wall seconds of the refreshes (this rank)
   bool overwrite_;
 
   Box box_;

@@ -16,9 +16,15 @@
 ///
 /// A particle walks the top nodes on its own rank and is exported (mpi::import_export_routed)
 /// to every rank that owns a local root it has to open; that rank walks those subtrees only.
+///
+/// Between rebuilds (GravityTree::refresh) the topology stays and the moments are recomputed
+/// from the drifted particles; every cell keeps its centre and grows to hold its particles, so
+/// the opening criteria (which read the cell's side) stay conservative. A refresh is as rank
+/// independent as a build: the same nodes combine the same children in the same order.
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 #include "gadfly/base/types.hpp"
@@ -67,6 +73,44 @@ GravityStats compute_tree_gravity(const mpi::Communicator& comm, particles::Part
                                   const std::vector<double>& a_old,
                                   const std::vector<std::size_t>& targets, const TreeSettings& s,
                                   const std::vector<double>* xi = nullptr);
+
+namespace detail {
+class Tree;
+}
+
+/// A tree kept between force computations: built over all particles, then refreshed as they
+/// drift (GADGET-2's node updates between TreeDomainUpdateFrequency rebuilds), and walked for
+/// the active ones. The store must keep its particles and their order on every rank between a
+/// build and the refreshes that follow (no domain exchange in between).
+class GravityTree {
+ public:
+  GravityTree();
+  ~GravityTree();
+  GravityTree(const GravityTree&) = delete;
+  GravityTree& operator=(const GravityTree&) = delete;
+
+  /// Build over all local particles of all ranks (collective); returns its wall seconds.
+  double build(const mpi::Communicator& comm, const particles::ParticleStore& p,
+               const std::vector<double>& h_soft, const std::vector<double>* xi,
+               const TreeSettings& s);
+  /// Moments and cells from the current positions, masses, softenings and xi, on the topology
+  /// of the last build (collective); returns its wall seconds. Fatal if the store no longer
+  /// holds the build's particles in the build's order.
+  double refresh(const particles::ParticleStore& p, const std::vector<double>& h_soft,
+                 const std::vector<double>* xi);
+  /// Whether a tree has been built (and not dropped since).
+  bool built() const { return tree_ != nullptr; }
+  /// Drop the tree (the store is about to change).
+  void clear();
+  /// As compute_tree_gravity, on this tree (walk settings from s; leaf size of the build).
+  GravityStats compute(const mpi::Communicator& comm, particles::ParticleStore& p,
+                       const std::vector<double>& h_soft, const std::vector<double>& a_old,
+                       const std::vector<std::size_t>& targets, const TreeSettings& s,
+                       const std::vector<double>* xi = nullptr);
+
+ private:
+  std::unique_ptr<detail::Tree> tree_;
+};
 
 /// Direct summation with the same softening, for tests: acceleration and potential at local
 /// particle targets from all particles on all ranks (collective; O(N^2), allgathers all).
