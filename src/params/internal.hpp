@@ -41,6 +41,11 @@ std::size_t index_of(std::string_view name);
 void cross_check(const ParameterSetBuilder& set, const std::string& file,
                  std::vector<std::string>& errors);
 
+/// Keys read by the other hydro scheme only (SPH or MFM): an error for each one given with a
+/// value other than its default, which would act on nothing in this build.
+void scheme_check(const ParameterSetBuilder& set, const std::string& file,
+                  std::vector<std::string>& errors);
+
 /// Why a key from GADGET-2/GADGET-4/GIZMO is not a gadfly key and what to use instead; "" if
 /// the key is not one of those.
 std::string_view foreign_key_hint(std::string_view name);

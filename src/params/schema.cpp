@@ -682,6 +682,7 @@ std::string where(const std::string& file, int line) {
 void cross_check(const ParameterSetBuilder& set, const std::string& file,
                  std::vector<std::string>& errors) {
   const View v{set};
+  scheme_check(set, file, errors);
 
   if (v.has("TimeBegin") && v.has("TimeMax") && v.d("TimeMax") < v.d("TimeBegin")) {
     errors.push_back(

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "gadfly/base/types.hpp"
+#include "gadfly/build_config.hpp"
 #include "gadfly/params/parameters.hpp"
 
 namespace fs = std::filesystem;
@@ -284,13 +285,13 @@ TEST(ParamsParse, IntegerKeysRefuseNonIntegers) {
 TEST(ParamsParse, FlagsAreZeroOrOne) {
   EXPECT_EQ(only_error(parse(kMinimal + "OutputListOn 2\n")),
             "run.param:5: key 'OutputListOn' value '2' not allowed: expected 0 or 1");
-  EXPECT_EQ(only_error(parse(kMinimal + "MfmEntropicSwitch yes\n")),
-            "run.param:5: key 'MfmEntropicSwitch' value 'yes' is not a number: expected "
+  EXPECT_EQ(only_error(parse(kMinimal + "EnergyEntropySwitch yes\n")),
+            "run.param:5: key 'EnergyEntropySwitch' value 'yes' is not a number: expected "
             "an integer");
-  const ParseResult r = parse(kMinimal + "MfmEntropicSwitch 0\n");
+  const ParseResult r = parse(kMinimal + "EnergyEntropySwitch 1\n");
   ASSERT_TRUE(r.ok()) << all_errors(r);
-  EXPECT_FALSE(r.params.get_bool("MfmEntropicSwitch"));
-  EXPECT_EQ(r.params.get_int("MfmEntropicSwitch"), 0);
+  EXPECT_TRUE(r.params.get_bool("EnergyEntropySwitch"));
+  EXPECT_EQ(r.params.get_int("EnergyEntropySwitch"), 1);
 }
 
 TEST(ParamsParse, UnimplementedPhysicsRefusedWithClearMessage) {
@@ -335,6 +336,22 @@ TEST(ParamsParse, AdaptiveGasSofteningNeedsSelfGravity) {
             "softening acts on self-gravity only; expected SelfGravityOn 1");
   if (gadfly::kDim == 3) {
     EXPECT_TRUE(parse(kMinimal + "AdaptiveGasSoftening 1\nSelfGravityOn 1\n").ok());
+  }
+}
+
+TEST(ParamsParse, KeysOfTheOtherHydroSchemeRefused) {
+  // A key only the other scheme reads acts on nothing here: refused unless it holds its default
+  // (parameters-usedvalues of the other build lists every key with its value).
+  if constexpr (gadfly::config::kHydro == gadfly::config::HydroKind::SPH) {
+    EXPECT_EQ(only_error(parse(kMinimal + "MfmEntropicSwitch 0\n")),
+              "run.param:5: key 'MfmEntropicSwitch' acts on MFM builds only, and this build is "
+              "SPH (GADFLY_HYDRO): remove the line, or run a GADFLY_HYDRO=MFM build");
+    EXPECT_TRUE(parse(kMinimal + "MfmEntropicSwitch 1\nViscositySwitch 2\n").ok());
+  } else {
+    EXPECT_EQ(only_error(parse(kMinimal + "ViscositySwitch 2\n")),
+              "run.param:5: key 'ViscositySwitch' acts on SPH builds only, and this build is "
+              "MFM (GADFLY_HYDRO): remove the line, or run a GADFLY_HYDRO=SPH build");
+    EXPECT_TRUE(parse(kMinimal + "ViscositySwitch 1\nMfmEntropicSwitch 0\n").ok());
   }
 }
 
