@@ -103,6 +103,7 @@ def main() -> int:
     ap.add_argument("--workdir", type=Path, default=None)
     a = ap.parse_args()
     work = a.workdir or Path(tempfile.mkdtemp(prefix="bench_tree_update_"))
+    work.mkdir(parents=True, exist_ok=True)
     mpirun = ["mpirun", "--oversubscribe", "--allow-run-as-root", "-np"]
     ics = make_ics(a.npart, work / f"plummer_{a.npart}")
     best: dict = {}
