@@ -22,6 +22,14 @@ Asserted:
   - the accretion shock, where the binned entropy P / rho^gamma first falls below 0.125 (the
     middle of the jump 0.17 -> 0.08), within 2 H of the reference's 0.133 (numerics.md 8.8),
     H the median kernel support of the particles at 0.10 < r < 0.16;
+  - the energies of the reference at t = 0.8: the kinetic energy (about the bulk velocity) and
+    the thermal energy of the gas on the reference's radial range 0.01 <= r <= 0.7557,
+    integrated from the reference profile (K 0.402, U 0.422, mass 0.913 of 1), each within 15 %.
+    Why 15 %: the particles spread the jump over ~2 H, and the gas within 2 H of the reference
+    shock holds 13 % of the range's K (46 % of its U), which a smeared jump moves between its
+    sides. Measured with 3e4 particles: MFM K -4.8 %, U +2.8 %; SPH K -13.6 %, U -4.2 % (its
+    infall loses kinetic energy to viscous heating ahead of the shock, as in the free fall);
+    SPH with --viscosity-reconstruction (ViscosityReconstruction 1) K -4.4 %, U +2.8 %;
 * MFM: the run prints its safeguard totals (the "MFM totals" line; the figures are reported).
 """
 
@@ -61,6 +69,29 @@ def profiles(path: str):
     return mid, prof, float(np.median(h[shell])) if shell.any() else float("nan")
 
 
+def range_energies(path: str, r_lo: float, r_hi: float):
+    """Kinetic energy about the bulk velocity, thermal energy and mass of the gas on
+    r_lo <= r <= r_hi about the centre of mass."""
+    with h5py.File(path, "r") as f:
+        g = f["PartType0"]
+        x, v, m, u = g["Coordinates"][:], g["Velocities"][:], g["Masses"][:], g["InternalEnergy"][:]
+    com = (m[:, None] * x).sum(0) / m.sum()
+    vcm = (m[:, None] * v).sum(0) / m.sum()
+    r = np.linalg.norm(x - com, axis=1)
+    s = (r >= r_lo) & (r <= r_hi)
+    return (float(0.5 * np.sum(m[s] * np.sum((v[s] - vcm) ** 2, axis=1))),
+            float(np.sum(m[s] * u[s])), float(np.sum(m[s])))
+
+
+def reference_energies(ref: np.ndarray):
+    """K, U and mass of the reference profile (columns r, rho, P/rho^gamma, v_r) on its range."""
+    r, rho, A, v = ref[:, 0], ref[:, 1], ref[:, 2], ref[:, 3]
+    u = A * rho ** (GAMMA - 1) / (GAMMA - 1)
+    dm = 4 * np.pi * r ** 2 * rho
+    return (float(np.trapezoid(dm * 0.5 * v ** 2, r)), float(np.trapezoid(dm * u, r)),
+            float(np.trapezoid(dm, r)))
+
+
 def shock_radius(r: np.ndarray, A: np.ndarray, level: float = 0.125) -> float:
     """Innermost radius beyond the entropy peak where A falls below ``level`` (interpolated)."""
     k0 = int(np.argmax(A))
@@ -79,6 +110,8 @@ def main() -> None:
     ap.add_argument("--summary", default="")
     ap.add_argument("--run-timeout", type=float, default=3600,
                     help="seconds the gadfly run may take (t = 3 needs ~2-3 h on 2 cores)")
+    ap.add_argument("--viscosity-reconstruction", action="store_true",
+                    help="SPH: ViscosityReconstruction 1 (viscosity on the reconstructed jump)")
     ap.add_argument("--adaptive-softening", action="store_true",
                     help="AdaptiveGasSoftening 1: gas softening = kernel support (at least "
                          "2.8 eps), with the Price & Monaghan (2007) terms")
@@ -99,11 +132,13 @@ def main() -> None:
         "OutputListOn": 1, "OutputListFilename": listing, "TimeBetStatistics": 0.05,
         "SelfGravityOn": 1, "GravityConstantInternal": 1.0, "SofteningComovingClass0": 0.02,
         "ErrTolIntAccuracy": 0.025, "MaxSizeTimestep": 0.02,
-        **({"AdaptiveGasSoftening": 1} if args.adaptive_softening else {})})
+        **({"AdaptiveGasSoftening": 1} if args.adaptive_softening else {}),
+        **({"ViscosityReconstruction": 1} if args.viscosity_reconstruction else {})})
     r = Runner(args).run_ok(args.ranks, [param], work, log=os.path.join(work, "gadfly.log"),
                             timeout=args.run_timeout)
     c = Checker(f"Evrard collapse, {args.npart} particles, to t = {args.t_end:g}"
-                + (", adaptive gas softening" if args.adaptive_softening else ""))
+                + (", adaptive gas softening" if args.adaptive_softening else "")
+                + (", ViscosityReconstruction" if args.viscosity_reconstruction else ""))
     e = np.atleast_2d(np.loadtxt(os.path.join(out, "energy.txt"), comments="#"))
     synced = [int(np.argmin(np.abs(e[:, 0] - t))) for t in times]
     de = float(np.max(np.abs(e[synced, 1] - e[0, 1])) / abs(e[0, 1]))
@@ -127,6 +162,15 @@ def main() -> None:
     rs = shock_radius(mid, prof["A"])
     c.check(abs(rs - 0.133) <= 2 * h, f"t = 0.8 shock (entropy 0.125) at r = {rs:.4f}, reference "
                                       f"0.133, within 2 H = {2 * h:.4f}")
+    K_ref, U_ref, m_ref = reference_energies(ref)
+    K, U, m_in = range_energies(os.path.join(out, f"snapshot_{k08:03d}.hdf5"), ref[0, 0], ref[-1, 0])
+    dK, dU = K / K_ref - 1, U / U_ref - 1
+    span = f"{ref[0, 0]:g} <= r <= {ref[-1, 0]:g}"
+    c.check(abs(dK) <= 0.15, f"t = 0.8 kinetic energy on {span}: {K:.4f}, reference {K_ref:.4f} "
+                             f"({100 * dK:+.1f} %, limit 15 %)")
+    c.check(abs(dU) <= 0.15, f"t = 0.8 thermal energy on {span}: {U:.4f}, reference {U_ref:.4f} "
+                             f"({100 * dU:+.1f} %, limit 15 %)")
+    c.figure(f"t = 0.8 gas mass on {span}: {m_in:.4f} (reference {m_ref:.4f})")
     m = re.search(r"MFM totals: .*", r.stdout)
     if "MFM" in r.stdout.split("HYDRO:")[1][:20] if "HYDRO:" in r.stdout else False:
         c.check(m is not None, "MFM: safeguard totals printed")
@@ -134,7 +178,8 @@ def main() -> None:
             c.figure(m.group(0)[:400])
     if args.summary:
         with open(args.summary, "w") as f:
-            json.dump({"energy_rel": de, "rho_log_err": d_rho, "vr_err": d_vr, "shock_r": rs}, f)
+            json.dump({"energy_rel": de, "rho_log_err": d_rho, "vr_err": d_vr, "shock_r": rs,
+                       "K_ref_dev": dK, "U_ref_dev": dU}, f)
     c.finish()
 
 
