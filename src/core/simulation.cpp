@@ -76,6 +76,7 @@ void Simulation::read_initial_conditions() {
   hydro::DensityOptions density_opts;  // which optional gas columns the scheme needs
   scheme_.density_options(density_opts);
   particles_.with_velocity_gradient = density_opts.velocity_gradient;
+  particles_.with_rho_sync = entropy_switch_.on();
   io::IcData ic = io::read_initial_conditions(comm_, settings_.init_cond_file, opts, particles_);
   box_ = ic.box;
   has_smoothing_lengths_ = ic.has_smoothing_length;

@@ -397,9 +397,12 @@ IcData read_initial_conditions(const mpi::Communicator& comm, const std::string&
     if (t == 0) n_gas = hi - lo;
     n_local += hi - lo;
   }
-  const bool with_velocity_gradient = out.with_velocity_gradient;  // the caller's choice
+  // The optional gas columns are the caller's choice.
+  const bool with_velocity_gradient = out.with_velocity_gradient;
+  const bool with_rho_sync = out.with_rho_sync;
   out = particles::ParticleStore{};
   out.with_velocity_gradient = with_velocity_gradient;
+  out.with_rho_sync = with_rho_sync;
   out.resize(n_local, n_gas);
   for (const Piece& pc : pieces)
     std::fill(out.type.begin() + pc.offset, out.type.begin() + pc.offset + pc.n,

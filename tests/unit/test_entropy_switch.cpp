@@ -23,6 +23,7 @@ double closed_step_u(bool on, double u_old, double rho_old, double u_new, double
   gadfly::hydro::EntropySwitch sw(on, kGamma);
   const double rho = 2;
   particles::ParticleStore p;
+  p.with_rho_sync = true;
   p.resize(1, 1);
   p.mass[0] = 1e-4;
   p.rho[0] = rho;

@@ -60,7 +60,8 @@ class ParticleStore {
   std::vector<double> div_v_prev;     ///< div v of the previous density loop (for d(div v)/dt)
   std::vector<double> shock_r;        ///< R_i = sum_j sign(div v_j) m_j W_ij / rho_i (CD10)
   std::vector<double> grav_xi;        ///< PM07 xi of adaptive gas softening, last active step
-  std::vector<double> rho_sync;       ///< density when the current step began (entropy switch)
+  std::vector<double> rho_sync;       ///< density when the current step began (entropy switch;
+                                      ///< held only with with_rho_sync)
 
   // --- gas, MFM only (empty in SPH builds: a run pays nothing for a scheme it does not use) ---
   std::vector<Sym3> gradmat;          ///< least-squares matrix B_i = E_i^-1 (numerics.md 4.3)
@@ -72,6 +73,8 @@ class ParticleStore {
 
   /// SPH builds: hold grad_vel too (ViscosityReconstruction); set before the first resize.
   bool with_velocity_gradient = false;
+  /// Hold rho_sync (EnergyEntropySwitch); set before the first resize.
+  bool with_rho_sync = false;
 
   /// Number of local particles of every type.
   std::size_t size() const { return pos.size(); }
@@ -94,7 +97,8 @@ class ParticleStore {
   void for_each_gas_column(F&& f) {
     f(u); f(hsml); f(rho); f(omega); f(div_v); f(curl_v); f(num_ngb); f(drho_dh); f(vsig_max);
     f(min_ngb_bin); f(thermal_pred); f(pressure); f(sound_speed); f(acc_hydro); f(dthermal_dt); f(wake_flag);
-    f(prepaid_thermal); f(thermal); f(balsara); f(alpha); f(div_v_prev); f(shock_r); f(grav_xi); f(rho_sync);
+    f(prepaid_thermal); f(thermal); f(balsara); f(alpha); f(div_v_prev); f(shock_r); f(grav_xi);
+    if (with_rho_sync) f(rho_sync);
     if constexpr (config::kHydro == config::HydroKind::MFM) {
       f(gradmat); f(n_cond); f(fce); f(grad_rho); f(grad_p);
     }
