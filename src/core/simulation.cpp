@@ -88,6 +88,13 @@ void Simulation::read_initial_conditions() {
     err = settings_.init_cond_file +
           ": Header/Flag_Entropy_ICs = 1 (InternalEnergy holds the "
           "entropic function) is not supported yet: expected InternalEnergy as specific energy";
+  // The tree's forces have no periodic images: a periodic box would get the wrong gravity.
+  if (!err && settings_.self_gravity && box_.any_periodic())
+    err = settings_.init_cond_file + ": the box is periodic (BoxSize " +
+          log::format_g(box_.len[0], 10) + " from " +
+          (settings_.box_size ? "the parameter file" : "the IC header") +
+          ") and SelfGravityOn is 1: periodic self-gravity (Ewald, TreePM) is not implemented "
+          "yet; expected an open box (BoxSize 0 in the parameter file or the IC header)";
   if (!err && settings_.output_list_on)
     schedule_ = io::OutputSchedule::from_list(settings_.output_list_file, settings_.time_begin,
                                               settings_.time_max);

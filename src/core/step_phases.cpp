@@ -40,6 +40,9 @@ void Simulation::close_segment() {
   if (t >= settings_.time_max) return;
   start_segment(t);
   compute_density();
+  // Every particle is active here: the rule of update_domain (not called at a segment end)
+  // gets a new tree too, built from the store as it is (no exchange needed).
+  if (!keep_gravity_tree()) grav_tree_.clear();
   compute_gravity(false);
   assign_time_steps();
   compute_hydro_forces();

@@ -126,7 +126,7 @@ TEST(ParamsUsedValues, RoundTripGivesTheSameValues) {
                            "OutputDir /scratch/run_1\n"
                            "NumFilesPerSnapshot 8\n"
                            "OutputListFilename times.txt\n"
-                           "ViscositySwitch 2\n";
+                           "EnergyEntropySwitch 1\n";
   const gp::ParameterSet p = parse_ok(text);
   const std::string once = gp::format_used_values(p);
   const gp::ParameterSet q = parse_ok(once, "parameters-usedvalues");
