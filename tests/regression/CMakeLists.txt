@@ -228,7 +228,7 @@ foreach(scheme sph mfm)
 endforeach()
 # Rayleigh-Taylor in a constant field with frozen walls (numerics.md 8.7), 2D builds: 64 x 128 for
 # MFM and SPH and the 128 x 256 MFM run with the 5 % convergence of the bubble tip at t = 2; on
-# request (slow: ~5 min each at 64 x 128, ~1 h at 128 x 256 on 2 cores).
+# request (slow: ~2-5 min each at 64 x 128, ~15 min at 128 x 256 on 2 cores).
 foreach(scheme mfm sph)
   gadfly_regression(NAME regression.gravity.rayleigh_taylor.${scheme} SCRIPT rayleigh_taylor.py
                     NP 2 LABELS slow TIMEOUT 3600 EXE ${CMAKE_SOURCE_DIR}/build/${scheme}-2d/gadfly
