@@ -26,10 +26,18 @@ from .ictypes import ICs, TYPE_NAMES
 from .kh import kh_ics
 from .lattice import lattice_ics, perturbed_lattice_ics
 from .plummer import plummer_ics
+from .relax import DEFAULT_RELAX_ITERATIONS
 from .sedov import sedov_ics
 from .sod import sod_ics
 from .soundwave import soundwave_ics
 from .writer import write_ics
+
+
+def _relax_option(p: argparse.ArgumentParser) -> None:
+    """--relax-iterations of the NFW gas spheres (gadfly_ics.relax)."""
+    p.add_argument("--relax-iterations", type=int, default=DEFAULT_RELAX_ITERATIONS,
+                   help="iterations relaxing the remapped glass to the gas profile (default "
+                        f"{DEFAULT_RELAX_ITERATIONS}; 0: the radial remap alone)")
 
 
 def number(text: str) -> float:
@@ -188,6 +196,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--self-gravity", action="store_true",
                    help="equilibrium in the halo plus the gas's own mass (SelfGravityOn 1)")
     p.add_argument("--seed", type=int, default=42, help="random seed (default 42)")
+    _relax_option(p)
     _common(p, "nfw_gas")
     p = sub.add_parser("nfw-live", help="live NFW halo (Eddington f(E), exponential cut-off "
                                         "beyond r_200) + hydrostatic gas sphere (numerics.md "
@@ -202,6 +211,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--r-decay", type=number, default=0.1,
                    help="decay length of the DM cut-off beyond r_200, in r_200 (default 0.1)")
     p.add_argument("--seed", type=int, default=42, help="random seed (default 42)")
+    _relax_option(p)
     _common(p, "nfw_live")
     p = sub.add_parser("rayleigh-taylor", help="2D Rayleigh-Taylor set-up with frozen walls "
                                                "(numerics.md 8.7; ExternalAcceleration 0 -0.5 0)")
@@ -241,12 +251,12 @@ def make(args: argparse.Namespace) -> ICs:
         from .nfw import nfw_gas_sphere_ics
         return nfw_gas_sphere_ics(npart=args.npart, c=args.c, f_b=args.fb,
                                   r_max_over_r200=args.rmax, self_gravity=args.self_gravity,
-                                  seed=args.seed)
+                                  seed=args.seed, relax_iterations=args.relax_iterations)
     if c == "nfw-live":
         from .nfw_live import nfw_live_ics
         return nfw_live_ics(npart_gas=args.npart_gas, npart_dm=args.npart_dm, c=args.c,
                             f_b=args.fb, r_max_over_r200=args.rmax, r_decay=args.r_decay,
-                            seed=args.seed)
+                            seed=args.seed, relax_iterations=args.relax_iterations)
     if c == "rayleigh-taylor":
         from .rayleigh_taylor import rayleigh_taylor_ics
         return rayleigh_taylor_ics(nx=args.nx, ny=args.ny)

@@ -36,8 +36,14 @@ c_s = sqrt(gamma P / rho_g).  The central sound-crossing time is defined as t_sc
 
 Positions: a glass sphere (:func:`gadfly_ics.gravity.glass_sphere`, radius 1) whose radii r_u are
 remapped so that the enclosed mass fraction is preserved, M_g(<r) / M_g(<r_max) = r_u^3, i.e.
-m(r/r_s) = r_u^3 m(r_max/r_s), solved by interpolation on a table and three Newton steps.  Equal
-masses M_g(<r_max) / N; v = 0.
+m(r/r_s) = r_u^3 m(r_max/r_s), solved by interpolation on a table and three Newton steps.  That
+remap stretches the glass radially six times more than tangentially where rho ~ r^-2.5, and a
+kernel estimate over 32 neighbours then reads 5-15 % above rho_g (sheets of particles); so the
+positions are relaxed (``relax_iterations``, default 40, :func:`gadfly_ics.relax.relax_to_density`)
+into a glass whose local spacing follows rho_g, and the radii then set again by rank, the k-th
+innermost of N at M_g(<r) = (k + 1/2) / N M_g(<r_max) (:func:`remap_by_rank`): the estimate then
+lies within about 1 % of rho_g, with a particle scatter of 1.3 % (2e4 particles).  Equal masses
+M_g(<r_max) / N; v = 0.
 """
 
 from __future__ import annotations
@@ -51,6 +57,7 @@ from scipy.interpolate import CubicSpline
 
 from .gravity import DEFAULT_GLASS_ITERATIONS, DEFAULT_GLASS_MAX, glass_sphere
 from .ictypes import ICs, gas_fields
+from .relax import DEFAULT_RELAX_ITERATIONS, relax_to_density
 
 GAMMA = 5.0 / 3.0
 R200 = 1.0
@@ -226,29 +233,46 @@ def sound_speed(r, **halo):
     return nfw_gas_sphere(**halo).sound_speed(r)
 
 
+def remap_by_rank(model: NfwGasSphere, pos: np.ndarray) -> np.ndarray:
+    """Positions moved radially so that the k-th innermost of N encloses (k + 1/2) / N of M_g."""
+    r = np.sqrt((pos ** 2).sum(axis=1))
+    order = np.argsort(r, kind="stable")
+    r_new = np.empty_like(r)
+    r_new[order] = model.radius_of_mass_fraction((np.arange(len(r)) + 0.5) / len(r))
+    return pos * (r_new / np.maximum(r, 1e-300))[:, None]
+
+
 def gas_sphere_fields(model: NfwGasSphere, npart: int, seed: int = 42,
                       iterations: int = DEFAULT_GLASS_ITERATIONS,
-                      glass_max: int = DEFAULT_GLASS_MAX) -> Tuple[Dict[str, np.ndarray], Dict]:
-    """Gas fields of about ``npart`` equal masses from a radially remapped glass, and metadata."""
+                      glass_max: int = DEFAULT_GLASS_MAX,
+                      relax_iterations: int = DEFAULT_RELAX_ITERATIONS
+                      ) -> Tuple[Dict[str, np.ndarray], Dict]:
+    """Gas fields of about ``npart`` equal masses from a remapped, relaxed glass, and metadata."""
     pos, meta = glass_sphere(npart, 1.0, seed, iterations, glass_max)
     r_u = np.sqrt((pos ** 2).sum(axis=1))
     r = model.radius_of_mass_fraction(r_u ** 3)
     pos = pos * (r / np.maximum(r_u, 1e-300))[:, None]
     m = float(model.mass_gas(model.r_max)) / len(pos)
+    if relax_iterations > 0:
+        pos = relax_to_density(pos, m, model.rho_gas, relax_iterations, r_max=model.r_max)
+        pos = remap_by_rank(model, pos)
+    r = np.sqrt((pos ** 2).sum(axis=1))
+    meta = {**meta, "RelaxIterations": int(relax_iterations)}
     return gas_fields(pos, m, model.u(r), density=model.rho_gas(r)), meta
 
 
 def nfw_gas_sphere_ics(npart: int = 20000, m200: float = 1.0, c: float = 5.0, f_b: float = 0.15,
                        r_max_over_r200: float = 1.0, G: float = 1.0, self_gravity: bool = False,
                        seed: int = 42, iterations: int = DEFAULT_GLASS_ITERATIONS,
-                       glass_max: int = DEFAULT_GLASS_MAX) -> ICs:
+                       glass_max: int = DEFAULT_GLASS_MAX,
+                       relax_iterations: int = DEFAULT_RELAX_ITERATIONS) -> ICs:
     """About ``npart`` equal-mass gas particles in hydrostatic equilibrium (module docstring).
 
     The info dict carries the halo parameters (NfwM200, NfwConcentration, NfwScaleRadius, ...),
     the edge state and the sound-crossing time.
     """
     model = nfw_gas_sphere(m200, c, f_b, r_max_over_r200, G, self_gravity)
-    fields, meta = gas_sphere_fields(model, npart, seed, iterations, glass_max)
+    fields, meta = gas_sphere_fields(model, npart, seed, iterations, glass_max, relax_iterations)
     n = len(fields["Masses"])
     info = {"Generator": "nfw-gas-sphere", "NPart": n, "ParticleMass": float(fields["Masses"][0]),
             "Seed": seed, **model.info(), **meta}

@@ -22,7 +22,7 @@ e + 3 = 2 / (1 + c) + r_200 / r_d > 0), 1.286 M_200 in all for c = 5, r_d = 0.1 
 is the choice of Kazantzidis et al.; r_d < r_200 is required).
 
 Gas (type 0): the sphere of :mod:`.nfw` (rho_g = f_b rho_NFW inside r_max, T(r_max) = T_vir / 2,
-glass positions remapped radially, v = 0) in hydrostatic equilibrium in the total mass
+glass positions remapped radially and relaxed, v = 0) in hydrostatic equilibrium in the total mass
 M(<r) = M_DM(<r) + M_g(<r): :class:`.nfw.NfwGasSphere` with ``halo_mass`` the truncated profile.
 Inside r_200 this is the ``self_gravity`` case of :mod:`.nfw` except for the pressure integral
 beyond r_200.  ``npart_gas = 0`` gives the dark-matter halo alone (in its own potential).
@@ -68,6 +68,7 @@ from .gravity import DEFAULT_GLASS_ITERATIONS, DEFAULT_GLASS_MAX
 from .ictypes import ICs, collisionless_fields
 from .nfw import R200, NfwGasSphere, gas_sphere_fields, nfw_m
 from .plummer import isotropic_directions
+from .relax import DEFAULT_RELAX_ITERATIONS
 
 _NODES = 3000
 _R_MIN = 1e-7  # innermost node, in r_200
@@ -289,7 +290,7 @@ def nfw_live_ics(npart_gas: int = 20000, npart_dm: int = 20000, m200: float = 1.
                  c: float = 5.0, f_b: float = 0.15, r_max_over_r200: float = 2.0,
                  r_decay: float = 0.1, G: float = 1.0, seed: int = 42,
                  iterations: int = DEFAULT_GLASS_ITERATIONS, glass_max: int = DEFAULT_GLASS_MAX,
-                 check: bool = True) -> ICs:
+                 check: bool = True, relax_iterations: int = DEFAULT_RELAX_ITERATIONS) -> ICs:
     """Live NFW halo (type 1, ``npart_dm``) + hydrostatic gas (type 0, about ``npart_gas``; 0:
     none) in equilibrium (module docstring); ``check`` adds the DF's density check to info."""
     if npart_dm < 2 or npart_gas < 0:
@@ -310,7 +311,8 @@ def nfw_live_ics(npart_gas: int = 20000, npart_dm: int = 20000, m200: float = 1.
             "Seed": seed, "SpeedBoundExceeded": exceeded,
             "DmKineticEnergy": 0.5 * m_dm * float(np.sum(v ** 2))}
     if npart_gas > 0:
-        fields, meta = gas_sphere_fields(model.gas, npart_gas, seed, iterations, glass_max)
+        fields, meta = gas_sphere_fields(model.gas, npart_gas, seed, iterations, glass_max,
+                                         relax_iterations)
         particles[0] = fields
         info.update({"NPart": len(fields["Masses"]), "ParticleMass": float(fields["Masses"][0]),
                      **meta})

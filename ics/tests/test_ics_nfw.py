@@ -9,6 +9,7 @@ import pytest
 from gadfly_ics import write_ics
 from gadfly_ics.nfw import (entropy, internal_energy, mass_gas, nfw_gas_sphere,
                             nfw_gas_sphere_ics, nfw_m, pressure, rho_gas, sound_speed)
+from gadfly_ics.relax import kernel_density
 
 N = 4000
 
@@ -45,12 +46,40 @@ def test_enclosed_mass_follows_profile(ics):
     model = nfw_gas_sphere(self_gravity=bool(ics.info["SelfGravity"]))
     q = np.arange(1, n + 1) / n
     want = model.mass_gas(r) / model.mass_gas(1.0)
-    # a glass is much quieter than Poisson (sqrt(q (1 - q) / n) ~ 0.008 at n = 4000): a glass
-    # sphere cut from a cube has surface noise only
-    assert np.max(np.abs(q - want)) < 3.0 / math.sqrt(n)
+    # the relaxed radii are set by rank: the k-th innermost (k = 1..n) encloses (k - 1/2) / n,
+    # so q - want = 1 / (2 n) up to the root finder's round-off
+    assert np.max(np.abs(q - want)) < 0.5 / n + 1e-9
     for frac in (0.1, 0.5, 0.9):
         k = int(frac * n)
         assert want[k] == pytest.approx(frac, abs=2.0 / math.sqrt(n))
+
+
+def test_relaxed_positions_give_the_profile_to_the_kernel_estimate():
+    """The remapped glass reads 15 % high in a kernel estimate; the relaxed one within 1 %.
+
+    2e4 particles to r_max = 2 r_200 (the regression set-up), the code's own estimate (cubic
+    spline, 32 neighbours) in three radial ranges clear of the centre (r > 3 H) and the edge.
+    """
+    model = nfw_gas_sphere(r_max_over_r200=2.0)
+    bins = ((0.1, 0.2), (0.2, 0.4), (0.4, 1.6))
+    means = {}
+    for it in (0, 40):
+        f = nfw_gas_sphere_ics(20000, r_max_over_r200=2.0, seed=7, iterations=32,
+                               relax_iterations=it).particles[0]
+        rho, h = kernel_density(f["Coordinates"], f["Masses"][0])
+        r = np.linalg.norm(f["Coordinates"], axis=1)
+        ratio = rho / model.rho_gas(r)
+        for lo, hi in bins:
+            sel = (r > lo) & (r < hi) & (r > 3 * h)
+            assert sel.sum() > 500
+            means[it, lo] = (ratio[sel].mean(), ratio[sel].std())
+    for lo, _ in bins:
+        mean, scatter = means[40, lo]
+        # measured +0.8 to +1.0 % (the M4 kernel's own bias on a glass), scatter 1.3-1.4 %;
+        # bin means of >= 745 particles carry < 0.1 % noise: 2 % and 2.5 % leave a margin
+        assert abs(mean - 1) < 0.02 and scatter < 0.025, (lo, mean, scatter)
+    # the remap alone: +7 % inside, +15 % outside with 18 % scatter (sheets of particles)
+    assert means[0, 0.4][0] > 1.10 and means[0, 0.4][1] > 0.1
 
 
 def test_hydrostatic_equilibrium():

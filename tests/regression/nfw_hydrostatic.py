@@ -5,7 +5,8 @@ Halo and gas (ics/gadfly_ics/nfw.py): G = M_200 = r_200 = 1, c = 5 (r_s = 0.2), 
 rho_g = f_b rho_NFW truncated at r_max = r_200, gamma = 5/3, in hydrostatic equilibrium in the
 NFW potential alone (default) or, with --self-gravity, in NFW + its own gravity (tree,
 SelfGravityOn 1, M(<r) = (1 + f_b) M_NFW in the ICs); T(r_max) = T_vir / 2 (u_vir = G M_200 /
-(2 r_200)); v = 0.  --npart gas particles (default 2e4) from a glass sphere remapped radially.
+(2 r_200)); v = 0.  --npart gas particles (default 2e4) from a glass sphere remapped radially
+and relaxed.
 The run uses ExternalPotentialType 3 (M_200, r_s, c; centre the origin), gas softening
 eps = 0.002 = 1 % of r_s (with SelfGravityOn 0 it only enters the gravity time-step criterion
 sqrt(2 eta min(eps, H/2) / |a|)), ErrTolIntAccuracy 0.025, CourantFac default, MaxSizeTimestep
@@ -37,13 +38,12 @@ with the default r_max = r_200.  The free surface expands: its rarefaction head 
 r_rf = 0.18 by t_end, i.e. the whole checked range, and the deviations grow monotonically
 outwards (SPH t_end: rho -2.5 % at r = 0.21 to -22.5 % at 0.76, K -2.3 % to -8.6 %,
 <v_r>/<c_s> +1.9 % to +19.5 %, mean 8.1 %; MFM: rho +6.3 % at 0.13 to -22.3 % at 0.75, K down to
--14.4 % in the core, mean <v_r>/<c_s> 6.6 %).  Already at t = 0 the schemes' own density
-estimates lie above the analytic profile (SPH up to +6.6 %, MFM up to +13.5 % at r = 0.75)
-while the shell-mass density of the ICs agrees to 3.9 % (SPH bins) / 1.8 % (MFM bins): an
-estimator bias in the steep outer profile, not the sampling.  With the edge moved out,
---r-max 2 --r-out 0.4 (checked range r_in = 0.40 < r < 0.8 r_200, not reached by the edge's
-rarefaction, r_rf = 1.34), SPH passes: rho within 0.87 %, K within 1.42 %, <v_r> 0.57 % of <c_s>
-(MFM not run in that set-up yet).
+-14.4 % in the core, mean <v_r>/<c_s> 6.6 %), with ICs that were then a radially remapped
+glass.  With the edge moved out, --r-max 2 --r-out 0.4 (checked range r_in < r < 0.8 r_200, not
+reached by the edge's rarefaction, r_rf = 1.34) and the relaxed ICs of today (their density
+estimate at t = 0 within 1 % of the profile), SPH passes (rho 0.67 %, K 0.53 %, <v_r> 0.25 % of
+<c_s>) and MFM misses the entropy (rho 4.93 %, K 7.66 % at r = 0.21): docs/validation.md.
+--param KEY=VALUE adds parameter-file lines (e.g. MfmEntropicSwitch=0).
 
 --live: the halo is live (ics/gadfly_ics/nfw_live.py, ``make_ics.py nfw-live``): --npart-dm equal-
 mass DM particles (default 2e4) from an NFW halo with M_200 of DM inside r_200 and an exponential
@@ -287,6 +287,8 @@ def main() -> None:
                     help="--live: the DM halo alone (no gas); asserts its Lagrangian radii")
     ap.add_argument("--adaptive-softening", action="store_true",
                     help="write AdaptiveGasSoftening 1 (needs self-gravity: --self-gravity or --live)")
+    ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                    help="an extra parameter-file line (repeatable), e.g. EnergyEntropySwitch=1")
     args = ap.parse_args()
     setup_paths(args.source_dir)
     from gadfly_ics import write_ics
@@ -333,6 +335,11 @@ def main() -> None:
             "ExternalPotentialCentre": [0.0, 0.0, 0.0]})
     if args.adaptive_softening:
         values["AdaptiveGasSoftening"] = 1
+    for item in args.param:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            ap.error(f"--param {item!r}: expected KEY=VALUE")
+        values[key] = value
     param = write_params(os.path.join(work, "nfw.param"), values)
     t0 = time.time()
     Runner(args).run_ok(args.ranks, [param], work, log=os.path.join(work, "gadfly.log"),
