@@ -187,8 +187,8 @@ gadfly_summary_check(NAME regression.gravity.evrard.mfm.energy
                      LABELS "regression" FIXTURES evrard_mfm)
 # Gas sphere in hydrostatic equilibrium in a static NFW halo (numerics.md 8.9), 2e4 particles
 # truncated at 2 r_200 and checked inside 0.8 r_200 (the edge expands into vacuum from the start),
-# 5 central sound-crossing times; on request (slow: ~4 min each on 2 cores). MFM misses the 5 %
-# profile targets today (density 5.1 %, entropy 8.7 %): a known failure on its summary.
+# 5 central sound-crossing times; on request (slow: ~2-4 min each on 2 cores). MFM misses the 5 %
+# entropy target today (density 4.9 %, entropy 7.7 %): a known failure on its summary.
 foreach(scheme sph mfm)
   set(exe $<TARGET_FILE:gadfly>)
   set(extra)
@@ -222,10 +222,22 @@ foreach(scheme sph mfm)
                     LABELS slow TIMEOUT 3600 EXE ${exe}
                     ARGS --case ${scheme} --np 2 --live --r-max 2 --r-out 0.4
                          --summary ${CMAKE_CURRENT_BINARY_DIR}/nfw_live_${scheme}.json)
+  set(extra)
+  if(scheme STREQUAL "mfm")
+    set(extra --profiles-known-failure)
+  endif()
   gadfly_regression(NAME regression.gravity.nfw_live.${scheme}.adaptive SCRIPT nfw_hydrostatic.py
                     NP 2 LABELS slow TIMEOUT 3600 EXE ${exe}
-                    ARGS --case ${scheme} --np 2 --live --adaptive-softening --r-max 2 --r-out 0.4)
+                    ARGS --case ${scheme} --np 2 --live --adaptive-softening --r-max 2 --r-out 0.4
+                         --summary ${CMAKE_CURRENT_BINARY_DIR}/nfw_live_${scheme}_adaptive.json
+                         ${extra}
+                    FIXTURES_SETUP nfw_live_${scheme}_adaptive)
 endforeach()
+# MFM with adaptive gas softening misses the entropy target (6.0 % at r = 0.21; without it 4.9 %).
+gadfly_summary_check(NAME regression.gravity.nfw_live.mfm.adaptive.profiles
+                     SUMMARIES ${CMAKE_CURRENT_BINARY_DIR}/nfw_live_mfm_adaptive.json
+                     ASSERTS "rho_dev<=0.05" "K_dev<=0.05"
+                     LABELS "slow;known-failure" FIXTURES nfw_live_mfm_adaptive)
 # Rayleigh-Taylor in a constant field with frozen walls (numerics.md 8.7), 2D builds: 64 x 128 for
 # MFM and SPH and the 128 x 256 MFM run with the 5 % convergence of the bubble tip at t = 2; on
 # request (slow: ~2-5 min each at 64 x 128, ~15 min at 128 x 256 on 2 cores).
