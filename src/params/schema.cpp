@@ -321,12 +321,16 @@ std::vector<KeySpec> build_schema() {
           .restart_ok()
           .doc("SPH artificial conduction coefficient alpha_u relative to the viscosity alpha "
                "(Price 2008 with GIZMO's pressure-jump signal speed; 0 = off)"),
-      flag("MfmEntropicSwitch", S::Hydro)
+      integer("MfmEntropicSwitch", S::Hydro)
           .def(1)
+          .ge(0)
+          .le(2)
           .restart_ok()
-          .doc("MFM only: GIZMO's face-level entropic switch, the adiabatic energy flux on "
-               "sub-sonic faces where the Riemann flux would cool the colder side (numerics.md "
-               "4.11)"),
+          .doc("MFM only: the face-level entropic switch (numerics.md 4.11): 0 off, 1 GIZMO's "
+               "(the adiabatic energy flux on sub-sonic faces where the Riemann flux would cool "
+               "the colder side), 2 the adiabatic flux on every sub-sonic face (no Riemann heat "
+               "exchange below |S*| = 0.5-0.6 c: holds the entropy of a hydrostatic atmosphere, "
+               "docs/validation.md)"),
       flag("EnergyEntropySwitch", S::Hydro)
           .def(0)
           .restart_ok()

@@ -203,6 +203,12 @@ foreach(scheme sph mfm)
                          ${extra}
                     FIXTURES_SETUP nfw_${scheme})
 endforeach()
+# MfmEntropicSwitch 2 (the adiabatic energy flux on every sub-sonic face) meets the targets that
+# GIZMO's switch misses (its hot-to-cold Riemann exchange conducts heat out of the temperature
+# maximum): static halo, and the live halo with adaptive softening.
+gadfly_regression(NAME regression.gravity.nfw_static.mfm.adiabatic_faces SCRIPT nfw_hydrostatic.py
+                  NP 2 LABELS slow TIMEOUT 3600 EXE ${CMAKE_SOURCE_DIR}/build/mfm/gadfly
+                  ARGS --case mfm --np 2 --r-max 2 --r-out 0.4 --param MfmEntropicSwitch=2)
 gadfly_summary_check(NAME regression.gravity.nfw_static.mfm.profiles
                      SUMMARIES ${CMAKE_CURRENT_BINARY_DIR}/nfw_mfm.json
                      ASSERTS "rho_dev<=0.05" "K_dev<=0.05"
@@ -233,6 +239,11 @@ foreach(scheme sph mfm)
                          ${extra}
                     FIXTURES_SETUP nfw_live_${scheme}_adaptive)
 endforeach()
+gadfly_regression(NAME regression.gravity.nfw_live.mfm.adaptive.adiabatic_faces
+                  SCRIPT nfw_hydrostatic.py NP 2 LABELS slow TIMEOUT 3600
+                  EXE ${CMAKE_SOURCE_DIR}/build/mfm/gadfly
+                  ARGS --case mfm --np 2 --live --adaptive-softening --r-max 2 --r-out 0.4
+                       --param MfmEntropicSwitch=2)
 # MFM with adaptive gas softening misses the entropy target (6.0 % at r = 0.21; without it 4.9 %).
 gadfly_summary_check(NAME regression.gravity.nfw_live.mfm.adaptive.profiles
                      SUMMARIES ${CMAKE_CURRENT_BINARY_DIR}/nfw_live_mfm_adaptive.json

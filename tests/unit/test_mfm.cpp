@@ -509,6 +509,38 @@ TYPED_TEST(MfmDim, PairFluxAntisymmetric) {
   EXPECT_LT(count.adiabatic_faces, count.pairs);
 }
 
+// MfmEntropicSwitch 2 (numerics.md 4.11 extended): every sub-sonic face (|S*| < eps_big
+// min(c)) takes the adiabatic energy flux; 1 keeps the Riemann flux on some of them; 0 on all.
+// Momentum fluxes are the same in all three (the switch replaces only the energy flux).
+TYPED_TEST(MfmDim, EntropicSwitchModes) {
+  constexpr int D = TypeParam::value;
+  std::mt19937_64 rng(70 + D);
+  mfm::PairSettings s[3];
+  for (int m = 0; m < 3; ++m) s[m].entropic_switch = m;
+  mfm::PairCounters count[3];
+  std::uint64_t subsonic = 0, first_order = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const RandomPair<D> p = random_pair<D>(rng, true);
+    mfm::PairFlux f[3];
+    for (int m = 0; m < 3; ++m) {
+      f[m] = mfm::pair_flux<D, Kernel<D>, rs::SolverChain, lim::GizmoFaceLimiter>(
+          p.a, p.b, p.dx, p.r, s[m], count[m]);
+      ASSERT_FALSE(f[m].failed);
+    }
+    const double sigma = std::abs(f[0].star.S) / std::min(p.a.c, p.b.c);
+    const bool fo = 0.5 * (p.a.fce + p.b.fce) > 1.0;
+    subsonic += sigma < s[2].eps_big || fo;
+    first_order += fo;
+    for (int m = 1; m < 3; ++m)
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(f[m].dp_dt[k], f[0].dp_dt[k]);
+  }
+  EXPECT_EQ(count[0].adiabatic_faces, 0u);
+  EXPECT_EQ(count[2].adiabatic_faces, subsonic);
+  EXPECT_GT(count[1].adiabatic_faces, 0u);
+  EXPECT_LT(count[1].adiabatic_faces, count[2].adiabatic_faces);
+  EXPECT_LT(first_order, subsonic);
+}
+
 template <int D, class Solver>
 void check_uniform_state(const Cloud<D>& c, bool closed) {
   mfm::PairCounters count;

@@ -248,7 +248,7 @@ double apply_exchange(Vec3& v, double& u, double m, const Vec3& dp, double dE, d
 MfmSettings read_mfm_settings(const params::ParameterSet& p) {
   MfmSettings s;
   s.pair.gamma = p.get_double("GammaAdiabatic");
-  s.pair.entropic_switch = p.get_int("MfmEntropicSwitch") != 0;
+  s.pair.entropic_switch = static_cast<int>(p.get_int("MfmEntropicSwitch"));
   s.dual_energy_eta = p.get_double("MfmDualEnergyEta");
   s.neighbour_control = p.get_int("MfmNeighbourControl") != 0;
   if (p.get_int("SelfGravityOn") != 0) {

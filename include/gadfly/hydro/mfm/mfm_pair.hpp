@@ -61,8 +61,11 @@ struct PairCounters {
 struct PairSettings {
   double gamma = 5.0 / 3.0;
   limiters::FaceLimiterParams face;
-  bool entropic_switch = true;  ///< GIZMO face-level switch (numerics.md 4.11)
-  double eps_big = 0.5;         ///< |S*| / min(c) below which the face is a candidate
+  /// Face-level entropic switch (numerics.md 4.11): 0 off, 1 GIZMO's (the Riemann energy flux
+  /// kept on a sub-sonic face where it heats the colder side, or cools it less than the
+  /// adiabatic flux), 2 the adiabatic flux on every sub-sonic face (no Riemann heat exchange).
+  int entropic_switch = 1;
+  double eps_big = 0.5;  ///< |S*| / min(c) below which the face is a candidate
   double eps_small = 1e-3;
   bool gizmo_vacuum_check = true;
 };
@@ -187,7 +190,7 @@ PairFlux pair_flux(const MfmSide& a, const MfmSide& b, const Vec3& dx, double r,
   // GIZMO face-level entropic switch (numerics.md 4.11): on sub-sonic faces replace the
   // energy flux by the adiabatic (SPH-like, still antisymmetric) form when the Riemann flux
   // would cool the colder side more than adiabatic compression.
-  if (s.entropic_switch) {
+  if (s.entropic_switch != 0) {
     const double cmin = std::min(a.c, b.c);
     const double sigma = cmin > 0 ? std::abs(Ss) / cmin : 0.0;
     if (sigma < s.eps_big || first_order) {
@@ -204,7 +207,10 @@ PairFlux pair_flux(const MfmSide& a, const MfmSide& b, const Vec3& dx, double r,
       const double piV_j = Ps * b.V * b.V * b.f_grad * dW_j * xv / r;
       const double dE_ad = 0.5 * (piV_i - piV_j) - 0.5 * AP * (vi_n + vj_n);
       const double tri = a.P / a.rho, trj = b.P / b.rho;
-      if (sigma > s.eps_small && nc2 < danger2 && tri != trj) {
+      // GIZMO's switch (1) lets the Riemann flux through where it moves heat from the hotter
+      // to the colder side; 2 never does (in a noisy stratified gas that rectified exchange is a
+      // heat conduction of first order in H: docs/validation.md, the NFW sphere).
+      if (s.entropic_switch == 1 && sigma > s.eps_small && nc2 < danger2 && tri != trj) {
         // q^X of the colder side k (thermal gain) for X = Riemann, adiabatic.
         const bool i_cold = tri < trj;
         const double q_rs = i_cold ? out.dE_dt + AP * vi_n : -out.dE_dt - AP * vj_n;
