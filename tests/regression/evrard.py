@@ -42,7 +42,8 @@ import re
 import h5py
 import numpy as np
 
-from gadfly_testlib import Checker, Runner, common_parser, fresh_dir, setup_paths, write_params
+from gadfly_testlib import (Checker, Runner, add_param_option, common_parser, extra_params,
+                            fresh_dir, setup_paths, write_params)
 
 GAMMA = 5.0 / 3.0
 REF = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "evrard_exact_t0.8.txt")
@@ -115,6 +116,7 @@ def main() -> None:
     ap.add_argument("--adaptive-softening", action="store_true",
                     help="AdaptiveGasSoftening 1: gas softening = kernel support (at least "
                          "2.8 eps), with the Price & Monaghan (2007) terms")
+    add_param_option(ap)
     args = ap.parse_args()
     setup_paths(args.source_dir)
     from gadfly_ics import write_ics
@@ -133,7 +135,8 @@ def main() -> None:
         "SelfGravityOn": 1, "GravityConstantInternal": 1.0, "SofteningComovingClass0": 0.02,
         "ErrTolIntAccuracy": 0.025, "MaxSizeTimestep": 0.02,
         **({"AdaptiveGasSoftening": 1} if args.adaptive_softening else {}),
-        **({"ViscosityReconstruction": 1} if args.viscosity_reconstruction else {})})
+        **({"ViscosityReconstruction": 1} if args.viscosity_reconstruction else {}),
+        **extra_params(ap, args)})
     r = Runner(args).run_ok(args.ranks, [param], work, log=os.path.join(work, "gadfly.log"),
                             timeout=args.run_timeout)
     c = Checker(f"Evrard collapse, {args.npart} particles, to t = {args.t_end:g}"

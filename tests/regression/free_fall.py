@@ -41,7 +41,8 @@ import os
 import h5py
 import numpy as np
 
-from gadfly_testlib import Checker, Runner, common_parser, fresh_dir, setup_paths, write_params
+from gadfly_testlib import (Checker, Runner, add_param_option, common_parser, extra_params,
+                            fresh_dir, setup_paths, write_params)
 
 N_PART = 10000
 T_FF = math.sqrt(3 * math.pi / (32 * 0.75 / math.pi))
@@ -64,6 +65,7 @@ def main() -> None:
                          "(ViscosityReconstruction 1)")
     ap.add_argument("--u-asserted-until", type=float, default=0.0,
                     help="assert the adiabatic u up to this fraction of t_ff (later: --summary)")
+    add_param_option(ap)
     args = ap.parse_args()
     setup_paths(args.source_dir)
     from gadfly_ics import write_ics
@@ -81,7 +83,8 @@ def main() -> None:
         "SofteningComovingClass1": 0.005, "ErrTolIntAccuracy": 0.01, "MaxSizeTimestep": 0.01,
         **({"AdaptiveGasSoftening": 1} if args.adaptive_softening else {}),
         **({"EnergyEntropySwitch": 1} if args.entropy_switch else {}),
-        **({"ViscosityReconstruction": 1} if args.viscosity_reconstruction else {})})
+        **({"ViscosityReconstruction": 1} if args.viscosity_reconstruction else {}),
+        **extra_params(ap, args)})
     Runner(args).run_ok(args.ranks, [param], work, log=os.path.join(work, "gadfly.log"),
                         timeout=900)
     c = Checker(f"free-fall collapse, {args.case}, {args.ranks} rank(s)")

@@ -37,6 +37,23 @@ def common_parser(description: str) -> argparse.ArgumentParser:
     return p
 
 
+def add_param_option(p: argparse.ArgumentParser) -> None:
+    """--param KEY=VALUE (repeatable): extra parameter-file lines, read by :func:`extra_params`."""
+    p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                   help="an extra parameter-file line (repeatable), e.g. MfmEntropicSwitch=2")
+
+
+def extra_params(p: argparse.ArgumentParser, args: argparse.Namespace) -> Dict[str, str]:
+    """The --param lines as a dict (later ones win); a malformed one is a usage error."""
+    out: Dict[str, str] = {}
+    for item in args.param:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            p.error(f"--param {item!r}: expected KEY=VALUE")
+        out[key] = value
+    return out
+
+
 def setup_paths(source_dir: str) -> None:
     """Make gadfly_ics (ics/) and gadfly_py (scripts/) importable."""
     for sub in ("ics", "scripts"):

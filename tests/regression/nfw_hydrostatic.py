@@ -80,7 +80,8 @@ import h5py
 import numpy as np
 from scipy.integrate import quad
 
-from gadfly_testlib import Checker, Runner, common_parser, fresh_dir, setup_paths, write_params
+from gadfly_testlib import (Checker, Runner, add_param_option, common_parser, extra_params,
+                            fresh_dir, setup_paths, write_params)
 
 GAMMA = 5.0 / 3.0
 EPS = 0.002
@@ -287,8 +288,7 @@ def main() -> None:
                     help="--live: the DM halo alone (no gas); asserts its Lagrangian radii")
     ap.add_argument("--adaptive-softening", action="store_true",
                     help="write AdaptiveGasSoftening 1 (needs self-gravity: --self-gravity or --live)")
-    ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
-                    help="an extra parameter-file line (repeatable), e.g. EnergyEntropySwitch=1")
+    add_param_option(ap)
     args = ap.parse_args()
     setup_paths(args.source_dir)
     from gadfly_ics import write_ics
@@ -335,11 +335,7 @@ def main() -> None:
             "ExternalPotentialCentre": [0.0, 0.0, 0.0]})
     if args.adaptive_softening:
         values["AdaptiveGasSoftening"] = 1
-    for item in args.param:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            ap.error(f"--param {item!r}: expected KEY=VALUE")
-        values[key] = value
+    values.update(extra_params(ap, args))
     param = write_params(os.path.join(work, "nfw.param"), values)
     t0 = time.time()
     Runner(args).run_ok(args.ranks, [param], work, log=os.path.join(work, "gadfly.log"),

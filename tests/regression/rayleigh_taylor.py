@@ -47,7 +47,8 @@ import time
 import h5py
 import numpy as np
 
-from gadfly_testlib import Checker, Runner, common_parser, fresh_dir, setup_paths, write_params
+from gadfly_testlib import (Checker, Runner, add_param_option, common_parser, extra_params,
+                            fresh_dir, setup_paths, write_params)
 
 TIP_TOL = 0.05
 ENERGY_TOL = 0.01
@@ -104,6 +105,7 @@ def main() -> None:
     ap.add_argument("--seam", type=float, default=0.0,
                     help="blend zone of the walls across y = 0 = 1 (rayleigh_taylor.py; 0 = none)")
     ap.add_argument("--timeout", type=float, default=7200.0, help="limit of the run in s")
+    add_param_option(ap)
     args = ap.parse_args()
     setup_paths(args.source_dir)
     from gadfly_ics import write_ics
@@ -125,7 +127,7 @@ def main() -> None:
         "InitCondFile": ic, "OutputDir": out, "TimeBegin": 0.0, "TimeMax": args.t_end,
         "OutputListOn": 1, "OutputListFilename": listing, "TimeBetStatistics": 0.05,
         "GammaAdiabatic": 1.4, "ExternalAcceleration": [0.0, -0.5, 0.0],
-        "FrozenParticleIDMin": 1, "FrozenParticleIDMax": nb})
+        "FrozenParticleIDMin": 1, "FrozenParticleIDMax": nb, **extra_params(ap, args)})
     t0 = time.time()
     r = Runner(args).run_ok(args.ranks, [param], work, log=os.path.join(work, "gadfly.log"),
                             timeout=args.timeout)
