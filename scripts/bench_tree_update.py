@@ -34,16 +34,11 @@ from pathlib import Path
 
 import numpy as np
 
+from bench_gravity import make_ics  # the same Plummer ICs (scripts/ is the script's directory)
+
 ROOT = Path(__file__).resolve().parent.parent
 TREES = re.compile(r"(\d+) tree builds and (\d+) refreshes")
 STEP = re.compile(r"^Step\s+(\d+)\s.*\sactive=(\d+)")
-
-
-def make_ics(n: int, path: Path) -> Path:
-    if not path.with_suffix(".hdf5").exists():
-        subprocess.run([sys.executable, str(ROOT / "ics/make_ics.py"), "plummer-nbody",
-                        "--npart", str(n), "--seed", "1", "-q", "-o", str(path)], check=True)
-    return path.with_suffix(".hdf5")
 
 
 def phase_times(cpu: Path) -> dict:

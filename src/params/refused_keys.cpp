@@ -1,6 +1,7 @@
-// GADGET-4 keys that gadfly refuses by name until the physics that makes them act exists
-// (internal.hpp).
+// Keys that gadfly refuses by name (internal.hpp): GADGET-4 keys until the physics that makes
+// them act exists, and GADGET-2/GIZMO keys with what to use instead.
 #include <string_view>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -40,6 +41,28 @@ std::string_view not_implemented_reason(std::string_view name) {
   for (const auto& [key, why] : not_implemented_keys())
     if (key == name) return why;
   return {};
+}
+
+std::string_view foreign_key_hint(std::string_view name) {
+  // Keys a GADGET or GIZMO user may bring along, with what gadfly does instead. They stay errors
+  // (a silently ignored key is a silently different run) but the message says what to do.
+  static const std::unordered_map<std::string_view, std::string_view> hints = {
+      {"PeriodicBoundariesOn", "GADGET-2 key: gadfly makes the box periodic when BoxSize > 0"},
+      {"NumFilesWrittenInParallel", "GADGET-2 key: use MaxFilesWithConcurrentIO"},
+      {"TypeOfTimestepCriterion", "GADGET-2 key without effect: remove it"},
+      {"EnergyFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
+      {"InfoFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
+      {"TimingsFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
+      {"CpuFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
+      {"RestartFile", "GADGET-2 key: restart files have fixed names in OutputDir; remove it"},
+      {"BufferSize", "GADGET-2 key: memory is managed automatically (see MaxMemSize); remove it"},
+      {"PartAllocFactor", "GADGET-2 key: memory is managed automatically; remove it"},
+      {"TreeAllocFactor", "GADGET-2 key: memory is managed automatically; remove it"},
+      {"ResubmitOn", "GADGET-2 key: not supported; resubmit from the job script (file 'cont')"},
+      {"ResubmitCommand", "GADGET-2 key: not supported; resubmit from the job script"},
+  };
+  auto it = hints.find(name);
+  return it == hints.end() ? std::string_view() : it->second;
 }
 
 }  // namespace gadfly::params::detail

@@ -326,11 +326,9 @@ std::vector<KeySpec> build_schema() {
           .ge(0)
           .le(2)
           .restart_ok()
-          .doc("MFM only: the face-level entropic switch (numerics.md 4.11): 0 off, 1 GIZMO's "
-               "(the adiabatic energy flux on sub-sonic faces where the Riemann flux would cool "
-               "the colder side), 2 the adiabatic flux on every sub-sonic face (no Riemann heat "
-               "exchange below |S*| = 0.5-0.6 c: holds the entropy of a hydrostatic atmosphere, "
-               "docs/validation.md)"),
+          .doc("MFM only: face-level entropic switch (numerics.md 4.11): 0 off, 1 GIZMO's "
+               "(adiabatic energy flux on sub-sonic faces where the Riemann one would cool the "
+               "colder side), 2 adiabatic on every sub-sonic face (docs/architecture.md)"),
       flag("EnergyEntropySwitch", S::Hydro)
           .def(0)
           .restart_ok()
@@ -578,12 +576,10 @@ std::vector<KeySpec> build_schema() {
           .def(0.1)
           .ge(0)
           .restart_ok()
-          .doc("self-gravity (GADGET-2): the gravity tree is rebuilt, and particles change rank, "
-               "only at sync points where the forces of the step and those computed on the kept "
-               "tree since its build reach this fraction of all particles; in between the "
-               "tree's moments are recomputed from the drifted particles (0 = rebuild and "
-               "exchange at every sync point; values other than 0 and the default need "
-               "SelfGravityOn 1)"),
+          .doc("self-gravity (GADGET-2): the tree is rebuilt, and particles change rank, once "
+               "the forces on the kept tree reach this fraction of all particles; in between "
+               "its moments are recomputed from the drifted particles (0 = at every sync "
+               "point; values other than 0 and the default need SelfGravityOn 1)"),
       real("DomainCountSlack", S::Domain)
           .def(0.1)
           .ge(0)
@@ -636,28 +632,6 @@ std::size_t index_of(std::string_view name) {
   }();
   auto it = index.find(name);
   return it == index.end() ? schema().size() : it->second;
-}
-
-std::string_view foreign_key_hint(std::string_view name) {
-  // Keys a GADGET or GIZMO user may bring along, with what gadfly does instead. They stay errors
-  // (a silently ignored key is a silently different run) but the message says what to do.
-  static const std::unordered_map<std::string_view, std::string_view> hints = {
-      {"PeriodicBoundariesOn", "GADGET-2 key: gadfly makes the box periodic when BoxSize > 0"},
-      {"NumFilesWrittenInParallel", "GADGET-2 key: use MaxFilesWithConcurrentIO"},
-      {"TypeOfTimestepCriterion", "GADGET-2 key without effect: remove it"},
-      {"EnergyFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
-      {"InfoFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
-      {"TimingsFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
-      {"CpuFile", "GADGET-2 key: log files have fixed names in OutputDir; remove it"},
-      {"RestartFile", "GADGET-2 key: restart files have fixed names in OutputDir; remove it"},
-      {"BufferSize", "GADGET-2 key: memory is managed automatically (see MaxMemSize); remove it"},
-      {"PartAllocFactor", "GADGET-2 key: memory is managed automatically; remove it"},
-      {"TreeAllocFactor", "GADGET-2 key: memory is managed automatically; remove it"},
-      {"ResubmitOn", "GADGET-2 key: not supported; resubmit from the job script (file 'cont')"},
-      {"ResubmitCommand", "GADGET-2 key: not supported; resubmit from the job script"},
-  };
-  auto it = hints.find(name);
-  return it == hints.end() ? std::string_view() : it->second;
 }
 
 namespace {
@@ -745,8 +719,10 @@ void cross_check(const ParameterSetBuilder& set, const std::string& file,
                      ": key 'AdaptiveGasSoftening' is 1 but SelfGravityOn is 0: adaptive "
                      "softening acts on self-gravity only; expected SelfGravityOn 1");
   // Without a gravity tree the default (and 0) are inert; another value would act on nothing.
+  const std::size_t k_tree = index_of("TreeDomainUpdateFrequency");
   if (v.has("TreeDomainUpdateFrequency") && v.line("TreeDomainUpdateFrequency") > 0 &&
-      v.d("TreeDomainUpdateFrequency") != 0 && v.d("TreeDomainUpdateFrequency") != 0.1 &&
+      v.d("TreeDomainUpdateFrequency") != 0 &&
+      set.value(k_tree) != schema()[k_tree].default_value &&
       !(v.has("SelfGravityOn") && v.i("SelfGravityOn") == 1))
     errors.push_back(where(file, v.line("TreeDomainUpdateFrequency")) +
                      ": key 'TreeDomainUpdateFrequency' is " +

@@ -99,6 +99,21 @@ struct Force {
   double pot;
 };
 
+// The store's accelerations and potentials by ID, gathered on every rank.
+std::map<ParticleId, Force> gathered_forces(const Communicator& comm,
+                                            const gadfly::particles::ParticleStore& p) {
+  struct Rec {
+    ParticleId id;
+    Force f;
+  };
+  std::vector<Rec> mine;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    mine.push_back({p.id[i], {p.acc_grav[i], p.potential[i]}});
+  std::map<ParticleId, Force> out;
+  for (const Rec& r : comm.allgatherv(mine)) out[r.id] = r.f;
+  return out;
+}
+
 // Forces by ID, gathered on every rank.
 std::map<ParticleId, Force> tree_forces(const Communicator& comm, const std::vector<Body>& all,
                                         int how, double h, const TreeSettings& s,
@@ -120,16 +135,7 @@ std::map<ParticleId, Force> tree_forces(const Communicator& comm, const std::vec
     const auto st = gadfly::gravity::compute_tree_gravity(comm, p, hs, a_old, targets, s);
     if (stats) *stats = st;
   }
-  struct Rec {
-    ParticleId id;
-    Force f;
-  };
-  std::vector<Rec> mine;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    mine.push_back({p.id[i], {p.acc_grav[i], p.potential[i]}});
-  std::map<ParticleId, Force> out;
-  for (const Rec& r : comm.allgatherv(mine)) out[r.id] = r.f;
-  return out;
+  return gathered_forces(comm, p);
 }
 
 // Direct summation over all bodies at every 10th body, with the spline softening of
@@ -205,16 +211,7 @@ std::map<ParticleId, Force> refreshed_forces(const Communicator& comm, const std
   }
   tree.refresh(p, hs, nullptr);
   tree.compute(comm, p, hs, a_old, targets, s);
-  struct Rec {
-    ParticleId id;
-    Force f;
-  };
-  std::vector<Rec> mine;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    mine.push_back({p.id[i], {p.acc_grav[i], p.potential[i]}});
-  std::map<ParticleId, Force> out;
-  for (const Rec& r : comm.allgatherv(mine)) out[r.id] = r.f;
-  return out;
+  return gathered_forces(comm, p);
 }
 
 // The bodies displaced by independent Gaussian steps of rms `step` per axis.
