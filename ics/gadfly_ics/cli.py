@@ -32,6 +32,7 @@ from .relax import DEFAULT_RELAX_ITERATIONS
 from .sedov import sedov_ics
 from .sod import sod_ics
 from .soundwave import soundwave_ics
+from .gadget_binary import write_gadget_binary
 from .writer import write_ics
 
 
@@ -59,6 +60,9 @@ def _common(p: argparse.ArgumentParser, default_output: str) -> None:
                    help="split into K files (default: 1)")
     g.add_argument("--swift", action="store_true",
                    help="SWIFT flavour: BoxSize[3], 7-element header arrays, 1-element scalars")
+    g.add_argument("--format", type=int, choices=(3, 1, 2), default=3,
+                   help="3: HDF5 (default); 1, 2: GADGET binary format 1 or 2 (ICFormat 1/2; "
+                        "double precision; one file <output>, or <output>.<k>)")
     g.add_argument("--hsml", action="store_true",
                    help="also write gas SmoothingLength (kernel support radius H) estimated "
                         "from the intended density")
@@ -313,9 +317,16 @@ def main(argv: Optional[List[str]] = None) -> int:
         ics.info["Command"] = "make_ics.py " + " ".join(shlex.quote(a) for a in argv)
         # Cosmological ICs also get the cosmological header, /Parameters and unit attributes.
         writer = cosmo.write_cosmo_ics if args.command in cosmo.COMMANDS else write_ics
-        paths = writer(ics, args.output, num_files=args.num_files,
-                       flavour="swift" if args.swift else "gadget", hsml=args.hsml,
-                       hsml_ngb=args.hsml_ngb)
+        if args.format != 3:
+            if args.swift:
+                raise ValueError("--swift is an HDF5 flavour: not with --format 1 or 2")
+            paths = write_gadget_binary(ics, args.output, fmt=args.format,
+                                        num_files=args.num_files, hsml=args.hsml,
+                                        hsml_ngb=args.hsml_ngb)
+        else:
+            paths = writer(ics, args.output, num_files=args.num_files,
+                           flavour="swift" if args.swift else "gadget", hsml=args.hsml,
+                           hsml_ngb=args.hsml_ngb)
     except ValueError as err:
         parser.error(str(err))
     if not args.quiet:

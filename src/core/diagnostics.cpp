@@ -50,9 +50,14 @@ void Simulation::log_step() {
   s.total_wall = now - wall_start_;
   s.step_wall = now - last_step_wall_;
   last_step_wall_ = now;
-  const double span = settings_.time_max - settings_.time_begin;
-  const double done = span > 0 ? (s.time - settings_.time_begin) / span : 1.0;
-  s.remaining_wall = done > 0 ? s.total_wall * (1 - done) / done : 0.0;
+  // The fraction of the run done: of the time, or of ln a in comoving runs (its timeline). The
+  // first step's round-off (a from ln a) is no progress.
+  const double span = settings_.comoving ? std::log(settings_.time_max / settings_.time_begin)
+                                         : settings_.time_max - settings_.time_begin;
+  const double elapsed = settings_.comoving ? std::log(s.time / settings_.time_begin)
+                                            : s.time - settings_.time_begin;
+  const double done = span > 0 ? elapsed / span : 1.0;
+  s.remaining_wall = done > 1e-12 ? s.total_wall * (1 - done) / done : 0.0;
   log::info(log::progress_line(s));
   logs_->info(s);
   logs_->timebins(s, all, gas, act, timeline_.tick_length());
@@ -97,14 +102,15 @@ void Simulation::write_statistics() {
   // 7.1), as GADGET's energy.txt.
   const double kin_factor = settings_.comoving ? 1.0 / (t * t) : 1.0;
   const double pot_factor = settings_.comoving ? 1.0 / t : 1.0;
+  const double rho_factor = settings_.comoving ? 1.0 / (t * t * t) : 1.0;  // rho_c -> rho
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     double* ty = &sums[kPerType * static_cast<std::size_t>(particles_.type[i])];
     const Vec3& v = particles_.vel_pred[i];
     const double m = particles_.mass[i];
     ty[0] += 0.5 * m * kin_factor * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     if (i < particles_.n_gas())
-      ty[1] +=
-          m * scheme_.eos().u_of<Scheme::kThermal>(particles_.rho[i], particles_.thermal_pred[i]);
+      ty[1] += m * scheme_.eos().u_of<Scheme::kThermal>(particles_.rho[i] * rho_factor,
+                                                        particles_.thermal_pred[i]);
     // W = 1/2 sum m phi for self-gravity, sum m phi for the static external field.
     if (settings_.self_gravity) ty[2] += 0.5 * m * pot_factor * phi[i];
     if (settings_.external.active()) {  // the static field at the current position

@@ -1,6 +1,7 @@
 // The gravity phases of a step: the tree force of the active particles (before their new time
 // steps) and the kick that pays it with the mode-C weights (numerics.md 5.3-5.4, 6.4-6.5).
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 
@@ -12,8 +13,15 @@
 
 namespace gadfly {
 
+double Simulation::type_softening(int t) const {
+  // GADGET-4: comoving runs soften at min(SofteningComovingClass, SofteningMaxPhysClass / a).
+  const double eps = settings_.softening[static_cast<std::size_t>(t)];
+  const double max_phys = settings_.softening_max_phys[static_cast<std::size_t>(t)];
+  return cosmo_ && max_phys > 0 ? std::min(eps, max_phys / current_time()) : eps;
+}
+
 double Simulation::softening_of(std::size_t i) const {
-  const double eps = settings_.softening[static_cast<std::size_t>(particles_.type[i])];
+  const double eps = type_softening(particles_.type[i]);
   if (settings_.adaptive_gas_softening && i < particles_.n_gas())
     return gravity::adaptive_support(particles_.hsml[i], gravity::kSplineSupportPerEps * eps) /
            gravity::kSplineSupportPerEps;
@@ -41,6 +49,8 @@ bool Simulation::keep_gravity_tree() const {
 
 double Simulation::total_acceleration(std::size_t i) const {
   Vec3 a = particles_.acc_grav[i];
+  if (particles_.with_pm)  // GADGET: the step and the opening criterion see short + long range
+    for (int d = 0; d < 3; ++d) a[d] += particles_.acc_pm[i][d];
   if (i < particles_.n_gas())
     for (int d = 0; d < 3; ++d) a[d] += particles_.acc_hydro[i][d];
   return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
@@ -72,9 +82,10 @@ void Simulation::set_up_cosmology() {
   c.hubble_internal =
       cosmology::hubble_internal(settings_.units.length_cm, settings_.units.velocity_cm_s);
   cosmo_ = std::make_unique<cosmology::Background>(c, settings_.time_begin, settings_.time_max);
-  // The ICs carry GADGET's u = v_pec / sqrt(a); the integrator the canonical w = a^2 dx/dt =
-  // a v_pec = a^(3/2) u (numerics.md 7.1).
-  const double f = std::pow(settings_.time_begin, 1.5);
+  // The ICs carry GADGET's u = v_pec / sqrt(a) (or, with ICVelocitiesArePeculiar 1, v_pec);
+  // the integrator the canonical w = a^2 dx/dt = a v_pec = a^(3/2) u (numerics.md 7.1).
+  const double f =
+      settings_.ic_velocities_peculiar ? settings_.time_begin : std::pow(settings_.time_begin, 1.5);
   for (Vec3& v : particles_.vel)
     for (double& x : v) x *= f;
   log::info("COSMOLOGY: Omega0 " + log::format_g(c.omega0, 6) + ", OmegaLambda " +
@@ -83,6 +94,14 @@ void Simulation::set_up_cosmology() {
             log::format_g(settings_.time_max, 8) +
             " (z = " + log::format_g(1 / settings_.time_begin - 1, 6) + " to " +
             log::format_g(1 / settings_.time_max - 1, 6) + ")");
+  for (int t = 0; t < kNumTypes; ++t) {
+    const double eps = settings_.softening[t], max_phys = settings_.softening_max_phys[t];
+    if (max_phys > 0 && eps > 0)
+      log::info("COSMOLOGY: type " + std::to_string(t) + " softens at " + log::format_g(eps, 6) +
+                " comoving, at most " + log::format_g(max_phys, 6) +
+                " physical (SofteningMaxPhysClass): comoving " + log::format_g(max_phys, 6) +
+                " / a from a = " + log::format_g(max_phys / eps, 6));
+  }
 }
 
 void Simulation::set_up_periodic_gravity() {
@@ -119,7 +138,7 @@ void Simulation::compute_self_gravity(const std::vector<std::size_t>& active, bo
     std::vector<std::size_t> active_gas;
     for (std::size_t i : active)
       if (i < particles_.n_gas()) active_gas.push_back(i);
-    const double h_min = gravity::kSplineSupportPerEps * settings_.softening[0];
+    const double h_min = gravity::kSplineSupportPerEps * type_softening(0);
     gravity::compute_adaptive_xi(comm_, box_, particles_, active_gas, h_min);
     xi = adaptive_xi();
   }
@@ -131,13 +150,12 @@ void Simulation::compute_self_gravity(const std::vector<std::size_t>& active, bo
   }
   gravity::TreeSettings s = settings_.gravity;
   s.G = settings_.units.gravity_internal;
-  // TreePM: the mesh's long-range force of all particles at their current positions (the
-  // tree then adds the short range of the active ones).
-  std::vector<Vec3> pm_acc;
-  std::vector<double> pm_pot;
-  if (pm_) {
+  // TreePM: at the end of a PM step (every particle is active there) the mesh's long-range
+  // force of all particles at their current positions, kept for the PM step's kicks (numerics.md
+  // 6.3, GADGET's GravPM); acc_grav holds the tree's short range alone.
+  if (pm_due()) {
     const auto t0 = std::chrono::steady_clock::now();
-    pm_->compute(comm_, particles_, s.G, pm_acc, pm_pot);
+    pm_->compute(comm_, particles_, s.G, particles_.acc_pm, particles_.potential_pm);
     pm_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++pm_computations_;
   }
@@ -162,7 +180,7 @@ void Simulation::compute_self_gravity(const std::vector<std::size_t>& active, bo
       for (std::size_t i : active) {
         Vec3 a = particles_.acc_grav[i];
         if (pm_)
-          for (int d = 0; d < 3; ++d) a[d] += pm_acc[i][d];
+          for (int d = 0; d < 3; ++d) a[d] += particles_.acc_pm[i][d];
         if (settings_.external.active()) settings_.external.add(particles_.pos[i], a);
         if (i < particles_.n_gas())
           for (int d = 0; d < 3; ++d) a[d] += particles_.acc_hydro[i][d];
@@ -170,11 +188,8 @@ void Simulation::compute_self_gravity(const std::vector<std::size_t>& active, bo
       }
     st = grav_tree_.compute(comm_, particles_, h_soft, a_old, active, s, xi_or_null);
   }
-  if (pm_)
-    for (std::size_t i : active) {
-      for (int d = 0; d < 3; ++d) particles_.acc_grav[i][d] += pm_acc[i][d];
-      particles_.potential[i] += pm_pot[i];
-    }
+  if (pm_)  // the potential of the snapshots and statistics: short + long range
+    for (std::size_t i : active) particles_.potential[i] += particles_.potential_pm[i];
   forces_on_kept_tree_ = kept ? forces_on_kept_tree_ + st.targets : 0;
   grav_totals_.targets += st.targets;
   grav_totals_.node_terms += st.node_terms;
@@ -249,13 +264,56 @@ void Simulation::report_gravity() const {
               " core-s each (over all ranks)");
 }
 
+double Simulation::gravity_kick_factor(IntTime t1, IntTime t2) const {
+  if (cosmo_) return cosmo_->kick_gravity_loga(timeline_.tau_of(t1), timeline_.tau_of(t2));
+  return static_cast<double>(t2 - t1) * timeline_.tick_length();
+}
+
+IntTime Simulation::pm_step_ticks() const {
+  if (ti_current_ == stop_tick()) return 0;  // a segment's end: the closing half-kick only
+  double dt = settings_.max_size_timestep;
+  // GADGET-2's displacement limit (numerics.md 6.3): per type, the rms particle moves at most
+  // MaxRMSDisplacementFac of min(mean spacing, r_s) in one PM step: dt = fac min(d, r_s) / v_rms
+  // with dx/dt = w / a^2 (comoving), in ln a times H: d ln a = fac a^2 H min(d, r_s) / w_rms.
+  std::array<double, 2 * kNumTypes> sums{};  // sum of |w|^2, count
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    const Vec3& w = particles_.vel[i];
+    sums[particles_.type[i]] += w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+    sums[kNumTypes + particles_.type[i]] += 1;
+  }
+  comm_.allreduce(sums.data(), static_cast<int>(sums.size()), mpi::Op::Sum);
+  const double a = scale_factor();
+  const double to_step = cosmo_ ? a * a * cosmo_->hubble(a) : 1.0;
+  for (int t = 0; t < kNumTypes; ++t) {
+    const double n = sums[kNumTypes + t];
+    if (n == 0 || sums[t] == 0) continue;
+    const double spacing = box_.len[0] / std::cbrt(n);
+    const double dt_t = settings_.pm_max_rms_displacement * to_step *
+                        std::min(spacing, pm_->split_scale()) / std::sqrt(sums[t] / n);
+    dt = std::min(dt, dt_t);
+  }
+  int bin = time::Timeline::aligned_bin(ti_current_, std::max(timeline_.bin_for_step(dt), 1));
+  while (stop_tick() < time::kTimelineEnd && bin > 1 &&
+         ti_current_ + (IntTime(1) << bin) > stop_tick())
+    --bin;
+  return IntTime(1) << bin;
+}
+
 void Simulation::kick() {
   if (!settings_.gravity_on()) return;
   log::ScopedTimer t(timers_, kGravity);
+  // TreePM: where a PM step began now, every particle also gets the long-range kick from where
+  // the last one paid to the new PM step's midpoint (GADGET's PM half-kicks, numerics.md 6.3),
+  // with the mesh force of now. It is not prepaid: the synchronised velocity subtracts what lies
+  // beyond now (finish_step), so the hydro pairs see velocities of one instant.
+  const bool pm_kick = pm_ && pm_ti_begin_ == ti_current_;
+  const IntTime pm_mid = pm_ti_begin_ + (pm_ti_end_ - pm_ti_begin_) / 2;
+  const double w_pm = pm_kick ? gravity_kick_factor(pm_ti_paid_, pm_mid) : 0.0;
   // Each active particle pays its acceleration over its own interval (the pair weight of a
   // particle with itself): the arrears of its last step and the first half of the new one, of
   // which the second part is prepaid (numerics.md 5.4 mode C, as the hydro pairs).
   const double half_tick = 0.5 * timeline_.tick_length();
+  const double sf = scale_factor();
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     if (!is_active(i) || is_frozen(i)) continue;
     const time::StepSchedule sched = time::schedule_of(particles_, i);
@@ -274,8 +332,11 @@ void Simulation::kick() {
       particles_.vel[i][d] += particles_.acc_grav[i][d] * wt;
       particles_.prepaid_vel[i][d] += particles_.acc_grav[i][d] * wp;
     }
-    if (i < particles_.n_gas()) scheme_.gravity_kick(particles_, i, v_old, prepaid_old);
+    if (pm_kick)
+      for (int d = 0; d < 3; ++d) particles_.vel[i][d] += particles_.acc_pm[i][d] * w_pm;
+    if (i < particles_.n_gas()) scheme_.gravity_kick(particles_, i, v_old, prepaid_old, sf);
   }
+  if (pm_kick) pm_ti_paid_ = pm_mid;
 }
 
 }  // namespace gadfly

@@ -91,6 +91,7 @@ void Simulation::check_run_limits() {
   for (std::size_t i = 0; i < particles_.size(); ++i)
     latest = std::max<long long>(latest, particles_.ti_end[i]);
   ti_stop_ = static_cast<IntTime>(comm_.allreduce(latest, mpi::Op::Max));
+  if (pm_) ti_stop_ = std::max(ti_stop_, pm_ti_end_);  // TreePM: the PM step's end syncs all
   log::info("TIMELIMIT: " + log::format_g(figures[0], 4) + " s of TimeLimitCPU = " +
             log::format_g(settings_.time_limit_cpu, 6) + " s used (85 % reached) at time " +
             log::format_g(current_time(), 10) + ": the run stops at time " +

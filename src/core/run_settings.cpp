@@ -40,8 +40,11 @@ RunSettings read_run_settings(const params::ParameterSet& p) {
   static const char* const kClassSoftening[kNumTypes] = {
       "SofteningComovingClass0", "SofteningComovingClass1", "SofteningComovingClass2",
       "SofteningComovingClass3", "SofteningComovingClass4", "SofteningComovingClass5"};
-  for (int t = 0; t < kNumTypes; ++t)
-    s.softening[t] = p.get_double(kClassSoftening[p.get_int(kClassOfType[t])]);
+  for (int t = 0; t < kNumTypes; ++t) {
+    const auto c = static_cast<int>(p.get_int(kClassOfType[t]));
+    s.softening[t] = p.get_double(kClassSoftening[c]);
+    s.softening_max_phys[t] = p.get_double("SofteningMaxPhysClass" + std::to_string(c));
+  }
   s.domain_imbalance_tolerance = p.get_double("DomainImbalanceTolerance");
   s.top_node_factor = p.get_double("TopNodeFactor");
   s.domain_count_slack = p.get_double("DomainCountSlack");
@@ -50,6 +53,8 @@ RunSettings read_run_settings(const params::ParameterSet& p) {
   s.pm_grid = static_cast<int>(p.get_int("PMGRID"));
   s.pm_asmth = p.get_double("ASMTH");
   s.pm_rcut = p.get_double("RCUT");
+  s.pm_max_rms_displacement = p.get_double("MaxRMSDisplacementFac");
+  s.ic_velocities_peculiar = p.get_bool("ICVelocitiesArePeculiar");
   s.time_limit_cpu = p.get_double("TimeLimitCPU");
   s.flush_cpu_time_diff = p.get_double("FlushCpuTimeDiff");
   s.max_mem_size_mb = p.get_int("MaxMemSize");

@@ -73,11 +73,12 @@ void Simulation::read_initial_conditions() {
   io::IcReadOptions opts;
   if (settings_.box_size) opts.box_size = *settings_.box_size;
   opts.dim = kDim;
-  if (settings_.ic_format != 3) throw std::logic_error("ICFormat: only 3 (HDF5) is accepted");
+  opts.format = settings_.ic_format;
   hydro::DensityOptions density_opts;  // which optional gas columns the scheme needs
   scheme_.density_options(density_opts);
   particles_.with_velocity_gradient = density_opts.velocity_gradient;
   particles_.with_rho_sync = entropy_switch_.on();
+  particles_.with_pm = settings_.self_gravity && settings_.pm_grid > 0;
   io::IcData ic = io::read_initial_conditions(comm_, settings_.init_cond_file, opts, particles_);
   box_ = ic.box;
   has_smoothing_lengths_ = ic.has_smoothing_length;
@@ -122,12 +123,14 @@ void Simulation::read_initial_conditions() {
       err = params_.source_file() + ": " + e.what();
     }
   }
-  if (!err && settings_.comoving && n[0] > 0)
-    err = settings_.init_cond_file + ": " + std::to_string(n[0]) +
-          " gas particle(s) and ComovingIntegrationOn is 1: comoving hydrodynamics (numerics.md "
-          "7.3-7.4) is not implemented yet; expected collisionless particles only";
   err = comm_.agree_on_error(err);
   if (err) throw InputError(*err);
+  if (settings_.comoving && n[0] > 0 && !entropy_switch_.on())
+    log::warning(
+        "comoving gas without EnergyEntropySwitch: cold gas that converges supersonically, as "
+        "before any caustic, is heated by the pair code's shocks (MFM's u by 100x by z = 5 in "
+        "the Zel'dovich pancake); EnergyEntropySwitch 1 keeps it on its adiabat (numerics.md "
+        "8.10, docs/validation-cosmology.md)");
   if (settings_.self_gravity) set_up_periodic_gravity();
   if (settings_.comoving) set_up_cosmology();
 
@@ -239,6 +242,27 @@ double Simulation::current_time() const {
   // At a segment end the time is the output time itself, not a sum of rounded steps.
   if (ti_current_ == time::kTimelineEnd) return segment_end_;
   return timeline_.time_of(ti_current_);
+}
+
+}  // namespace gadfly
+
+namespace gadfly {
+
+hydro::Expansion Simulation::expansion() const {
+  hydro::Expansion e;
+  if (!cosmo_) return e;
+  e.a = current_time();
+  e.hubble = cosmo_->hubble(e.a);
+  return e;
+}
+
+hydro::SyncPoint Simulation::sync_point(IntTime now) const {
+  hydro::SyncPoint sp{now, now, timeline_.tick_length(), {}};
+  if (!cosmo_) return sp;
+  sp.cosmo.a = timeline_.time_of(now);
+  sp.cosmo.hubble = cosmo_->hubble(sp.cosmo.a);
+  sp.tick /= sp.cosmo.hubble;
+  return sp;
 }
 
 }  // namespace gadfly

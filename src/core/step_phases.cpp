@@ -24,6 +24,7 @@ void Simulation::start_segment(double t_begin) {
   std::fill(particles_.ti_end.begin(), particles_.ti_end.end(), 0);
   std::fill(particles_.ti_wake.begin(), particles_.ti_wake.end(), -1);
   std::fill(particles_.time_bin.begin(), particles_.time_bin.end(), 0);
+  pm_ti_begin_ = pm_ti_end_ = pm_ti_paid_ = 0;  // TreePM: a PM step ends (and begins) here
 }
 
 bool Simulation::at_segment_end() const {
@@ -72,12 +73,19 @@ void Simulation::drift_to(IntTime ti) {
   const double dt = t_new - t_old;
   // Comoving (numerics.md 7.2): dx = w D(a_old, a_new), and the predicted velocity of an
   // inactive particle gains g_c K_g; otherwise both factors are dt.
+  // The gas's rates are per unit physical time: int dt over the interval (numerics.md 7.2).
   const double dt_drift = cosmo_ ? cosmo_->drift(t_old, t_new) : dt;
   const double dt_kick = cosmo_ ? cosmo_->kick_gravity(t_old, t_new) : dt;
+  const double dt_hydro = cosmo_ ? cosmo_->time(t_old, t_new) : dt;
+  // TreePM: the synchronised velocities gain the long-range force too; a scheme that drifts
+  // with them adds the PM kick paid beyond now, as the drift velocity `vel` holds it.
+  const bool with_pm = particles_.with_pm;
+  const double pm_ahead = with_pm ? gravity_kick_factor(ti_current_, pm_ti_paid_) : 0.0;
   const std::size_t n_gas = particles_.n_gas();
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     Vec3& x = particles_.pos[i];
-    const Vec3 v = i < n_gas ? scheme_.drift_velocity(particles_, i, dt) : particles_.vel[i];
+    const Vec3 v = i < n_gas ? scheme_.drift_velocity(particles_, i, dt_hydro, dt_kick, pm_ahead)
+                             : particles_.vel[i];
     for (int d = 0; d < kDim; ++d) {
       x[d] += v[d] * dt_drift;
       if (box_.periodic[d]) {
@@ -90,24 +98,38 @@ void Simulation::drift_to(IntTime ti) {
   }
   // Predicted state of the gas for use as neighbours (numerics.md 5.3 step 1, GIZMO): velocity
   // and entropic function from the last rates (entropy at most halved), density and H from div v.
+  // Comoving: d rho_c / dt = -rho_c div_x w / a^2, so div v times the drift factor; the store's
+  // pressure P_c = a^3 P(rho_c / a^3) at the new a (numerics.md 7.1, 7.3).
   const double h_cap = tree::max_search_radius<kDim>(box_);
   const hydro::IdealGas& eos = scheme_.eos();
+  // A u-based thermal variable also cools adiabatically with the expansion, by the exact factor
+  // (a_old / a_new)^(3 (gamma - 1)) (numerics.md 7.4); the entropic function does not change.
+  const double a3 = cosmo_ ? t_new * t_new * t_new : 1.0, ia3 = 1 / a3;
+  const double hubble_cooling = cosmo_ && Scheme::kThermal == hydro::ThermalVariable::InternalEnergy
+                                    ? std::pow(t_old / t_new, 3 * (eos.gamma - 1))
+                                    : 1.0;
   for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
     for (int d = 0; d < 3; ++d)
-      particles_.vel_pred[i][d] += (particles_.acc_hydro[i][d] + particles_.acc_grav[i][d]) * dt;
+      particles_.vel_pred[i][d] +=
+          particles_.acc_hydro[i][d] * dt_hydro + particles_.acc_grav[i][d] * dt_kick;
+    if (with_pm)
+      for (int d = 0; d < 3; ++d) particles_.vel_pred[i][d] += particles_.acc_pm[i][d] * dt_kick;
     particles_.thermal_pred[i] =
         std::max(0.5 * particles_.thermal_pred[i],
-                 particles_.thermal_pred[i] + particles_.dthermal_dt[i] * dt);
-    const double phi = std::clamp(particles_.div_v[i] * dt, -0.3, 0.3);
+                 particles_.thermal_pred[i] + particles_.dthermal_dt[i] * dt_hydro) *
+        hubble_cooling;
+    const double phi = std::clamp(particles_.div_v[i] * dt_drift, -0.3, 0.3);
     particles_.rho[i] *= std::exp(-phi);
     particles_.hsml[i] = std::min(particles_.hsml[i] * std::exp(phi / kDim), h_cap);
     particles_.pressure[i] =
-        eos.pressure<Scheme::kThermal>(particles_.rho[i], particles_.thermal_pred[i]);
+        a3 * eos.pressure<Scheme::kThermal>(particles_.rho[i] * ia3, particles_.thermal_pred[i]);
     particles_.sound_speed[i] = eos.sound_speed(particles_.rho[i], particles_.pressure[i]);
   }
   if (settings_.gravity_on())  // collisionless particles: predicted from their last |a|
     for (std::size_t i = particles_.n_gas(); i < particles_.size(); ++i)
-      for (int d = 0; d < 3; ++d) particles_.vel_pred[i][d] += particles_.acc_grav[i][d] * dt_kick;
+      for (int d = 0; d < 3; ++d)
+        particles_.vel_pred[i][d] +=
+            (particles_.acc_grav[i][d] + (with_pm ? particles_.acc_pm[i][d] : 0.0)) * dt_kick;
   ti_current_ = ti;
 }
 
@@ -175,7 +197,7 @@ void Simulation::compute_density() {
   log::ScopedTimer t(timers_, kHydro);
   const bool first_call = !gas_initialised_;
   if (first_call) {
-    scheme_.init_gas(particles_, active);
+    scheme_.init_gas(particles_, active, expansion());
     gas_initialised_ = true;
   }
   const hydro::LoopTimes lt =
@@ -189,6 +211,13 @@ void Simulation::assign_time_steps() {
   const bool segment_end = ti_current_ == stop_tick();
   const hydro::WakeUpSettings& wake = scheme_.wake();
   const bool limiter = wake.wake_factor > 0;
+  // TreePM: a new PM step where one ends; no particle step is longer, so every PM step ends at
+  // a tick where all particles are synchronised (GADGET-2's PM_Ti_endstep, numerics.md 6.3).
+  if (pm_due()) {
+    pm_ti_begin_ = ti_current_;
+    pm_ti_end_ = ti_current_ + pm_step_ticks();
+  }
+  const int pm_bin = pm_ ? time::bin_of_step(pm_ti_end_ - pm_ti_begin_) : 64;
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     if (!is_active(i)) continue;
     if (segment_end) {  // no new step in this segment: the pairs pay their arrears only
@@ -199,7 +228,9 @@ void Simulation::assign_time_steps() {
     const char* criterion = "MaxSizeTimestep";
     const bool gas = i < particles_.n_gas();
     if (gas) {
-      const hydro::CflStep cfl = scheme_.cfl_step(particles_, i);
+      hydro::CflStep cfl = scheme_.cfl_step(particles_, i);
+      // Comoving (numerics.md 7.5): the physical length a dx, the step in ln a = H dt.
+      if (cosmo_) cfl.dt *= current_time() * cosmo_->hubble(current_time());
       if (cfl.dt < dt) {
         dt = cfl.dt;
         criterion = cfl.criterion;
@@ -239,7 +270,7 @@ void Simulation::assign_time_steps() {
     // SWIFT's neighbour bin rule: at most max_bin_delta bins above the smallest neighbour.
     if (gas && limiter && particles_.min_ngb_bin[i] > 0)
       bin = std::min(bin, particles_.min_ngb_bin[i] + wake.max_bin_delta);
-    bin = time::Timeline::aligned_bin(ti_current_, std::max(bin, 1));
+    bin = time::Timeline::aligned_bin(ti_current_, std::max(std::min(bin, pm_bin), 1));
     // A run limit moved the next full sync point before the segment's end: no step may cross it
     // (stop_tick() is a multiple of every bin up to the largest step, so all land on it).
     while (stop_tick() < time::kTimelineEnd && bin > 1 &&
@@ -288,6 +319,7 @@ void Simulation::hold_frozen() {
     absorbed += 0.5 * particles_.mass[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     particles_.vel[i] = particles_.vel_pred[i] = particles_.prepaid_vel[i] = {0, 0, 0};
     particles_.acc_grav[i] = {0, 0, 0};
+    if (particles_.with_pm) particles_.acc_pm[i] = {0, 0, 0};
     if (i < particles_.n_gas()) particles_.acc_hydro[i] = {0, 0, 0};
   }
   frozen_work_ += comm_.ordered_sum(absorbed);
@@ -295,6 +327,7 @@ void Simulation::hold_frozen() {
 
 void Simulation::finish_step() {
   log::ScopedTimer t(timers_, kTimeline);
+  const double a = scale_factor();
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     if (!is_active(i)) continue;
     // The synchronised state: everything paid so far minus what was paid beyond now.
@@ -302,9 +335,13 @@ void Simulation::finish_step() {
       particles_.vel_pred[i][d] = particles_.vel[i][d] - particles_.prepaid_vel[i][d];
     if (i < particles_.n_gas()) {
       const double u_old = particles_.u[i];  // synchronised when the step began
-      scheme_.synchronise(particles_, i);
+      scheme_.synchronise(particles_, i, a);
       if (entropy_switch_.on())
-        set_synchronised_u(i, entropy_switch_.apply(particles_, i, u_old, particles_.u[i]));
+        set_synchronised_u(i, entropy_switch_.apply(particles_, i, u_old, particles_.u[i], a));
+    }
+    if (particles_.with_pm) {  // less the long-range kick paid beyond now (kick())
+      const double ahead = gravity_kick_factor(ti_current_, pm_ti_paid_);
+      for (int d = 0; d < 3; ++d) particles_.vel_pred[i][d] -= particles_.acc_pm[i][d] * ahead;
     }
     particles_.time_bin[i] =
         static_cast<std::int8_t>(time::bin_of_step(particles_.ti_end_new[i] - ti_current_));
@@ -316,9 +353,11 @@ void Simulation::finish_step() {
 }
 
 void Simulation::set_synchronised_u(std::size_t i, double u) {
-  // MFM evolves u itself; SPH the entropic function A = (gamma - 1) u / rho^(gamma - 1).
+  // MFM evolves u itself; SPH the entropic function A = (gamma - 1) u / rho^(gamma - 1), of the
+  // physical density.
+  const double a = scale_factor();
   const double d_thermal = scheme_.eos().thermal_change_of_du<hydro::Scheme::kThermal>(
-      particles_.rho[i], u - particles_.u[i]);
+      particles_.rho[i] / (a * a * a), u - particles_.u[i]);
   particles_.thermal[i] += d_thermal;
   particles_.thermal_pred[i] += d_thermal;
   particles_.u[i] = u;

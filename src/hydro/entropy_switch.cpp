@@ -10,8 +10,8 @@
 
 namespace gadfly::hydro {
 
-double EntropySwitch::apply(particles::ParticleStore& p, std::size_t i, double u_old,
-                            double u_new) {
+double EntropySwitch::apply(particles::ParticleStore& p, std::size_t i, double u_old, double u_new,
+                            double a) {
   // numerics.md 4.11 (GIZMO ENERGY_ENTROPY_SWITCH_IS_ACTIVE): where the gravitational energy
   // across a particle, e_pot = m |g| dx with dx = (m / rho)^(1/D), dwarfs its thermal energy,
   // 0.01 e_pot > m max(u_old / 2, u_new), the step's u change is the adiabatic one alone.
@@ -20,13 +20,15 @@ double EntropySwitch::apply(particles::ParticleStore& p, std::size_t i, double u
   // solution over the step. The coefficient is GIZMO's. Use: cold collapse, where velocity
   // noise far above c_s shock-heats a gas whose u is negligible (numerics.md 8.11); a real
   // shock heats above the threshold in its first step and keeps its energy equation.
+  // Comoving (numerics.md 7.1): rho_sync holds the physical rho_c / a^3; |g| dx is physical,
+  // |g_c| / a^2 times a dx_c.
   constexpr double kCoefficient = 0.01;
-  const double rho_old = p.rho_sync[i], rho = p.rho[i];
+  const double rho_old = p.rho_sync[i], rho = p.rho[i] / (a * a * a);
   double u = u_new;
   if (rho_old > 0 && rho > 0) {  // not at the first closing (no step behind it)
     const Vec3& g = p.acc_grav[i];
-    const double dx = std::pow(p.mass[i] / rho, 1.0 / kDim);
-    const double e_pot = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) * dx;
+    const double dx = std::pow(p.mass[i] / rho, 1.0 / kDim);  // physical
+    const double e_pot = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) / (a * a) * dx;
     if (kCoefficient * e_pot > std::max(0.5 * u_old, u_new)) {
       u = u_old * std::pow(rho / rho_old, gamma_ - 1);
       ++step_count_;

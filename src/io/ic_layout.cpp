@@ -7,6 +7,7 @@
 #include <cstring>
 #include <sstream>
 
+#include "byte_text.hpp"
 #include "gadfly/base/error.hpp"
 #include "gadfly/io/hdf5_helpers.hpp"
 
@@ -14,20 +15,6 @@ namespace gadfly::io::detail {
 namespace {
 
 constexpr int kSwiftNumTypes = 7;  // SWIFT adds type 6 (neutrinos)
-
-bool file_exists(const std::string& path) {
-  struct stat st {};
-  return stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
-}
-
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-std::string quoted(const std::string& s) {
-  return "'" + s + "'";
-}
 
 // Per-file header values before merging.
 struct FileHeader {
@@ -299,34 +286,6 @@ IcLayout read_ic_layout(const std::string& init_cond_file, int dim) {
 
 // ---- broadcast serialisation: plain bytes in a std::string --------------------------------
 
-namespace {
-template <class T>
-void put(std::string& s, const T& v) {
-  s.append(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-void put_string(std::string& s, const std::string& v) {
-  put<std::uint64_t>(s, v.size());
-  s.append(v);
-}
-struct Reader {
-  const std::string& s;
-  std::size_t pos = 0;
-  template <class T>
-  T get() {
-    T v;
-    std::memcpy(&v, s.data() + pos, sizeof(T));
-    pos += sizeof(T);
-    return v;
-  }
-  std::string get_string() {
-    auto n = static_cast<std::size_t>(get<std::uint64_t>());
-    std::string v = s.substr(pos, n);
-    pos += n;
-    return v;
-  }
-};
-}  // namespace
-
 std::string serialize(const IcLayout& layout) {
   std::string s;
   const IcHeader& h = layout.header;
@@ -353,7 +312,7 @@ std::string serialize(const IcLayout& layout) {
 IcLayout deserialize(const std::string& bytes) {
   IcLayout layout;
   IcHeader& h = layout.header;
-  Reader r{bytes};
+  ByteReader r{bytes};
   h.num_total = r.get<std::array<std::uint64_t, kNumTypes>>();
   h.mass_table = r.get<std::array<double, kNumTypes>>();
   h.time = r.get<double>();

@@ -1,38 +1,35 @@
 // Collective IC reading: balanced shares per type, validation agreed on by all ranks, global
-// duplicate-ID detection by hash partitioning, periodic wrapping.
+// duplicate-ID detection by hash partitioning, periodic wrapping. The file format (HDF5, or
+// GADGET's legacy binary formats 1 and 2 in ic_binary.cpp) only changes how the header is found
+// (phase A) and how one piece of rows is read (read_hdf5_piece, read_binary_rows); completion
+// from MassTable, the value checks and everything after are shared.
 #include "gadfly/io/ic_reader.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <set>
 #include <sstream>
 
+#include "byte_text.hpp"
 #include "gadfly/base/error.hpp"
 #include "gadfly/io/hdf5_helpers.hpp"
 #include "gadfly/log/logger.hpp"
 #include "gadfly/particles/field_registry.hpp"
+#include "ic_binary.hpp"
 #include "ic_layout.hpp"
 
 namespace gadfly::io {
 namespace {
 
+using detail::fmt;
+using detail::quoted;
 using particles::ElementType;
 using particles::FieldInfo;
 
 constexpr double kBoxTolerance = 1e-10;  // relative agreement of two BoxSize sources
-
-std::string quoted(const std::string& s) {
-  return "'" + s + "'";
-}
-
-std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
 
 // First index of the balanced share of n items for rank r of p: floor(n r / p), without
 // overflowing n * r.
@@ -54,6 +51,13 @@ struct Piece {
 
 std::string where(const std::string& file, int type, const std::string& dataset) {
   return "IC file " + quoted(file) + ": PartType" + std::to_string(type) + "/" + dataset;
+}
+
+// A field of a piece as the format names it: PartType1/Masses (HDF5) or "MASS block, type 1".
+std::string where(int format, const std::string& file, int type, const std::string& field) {
+  if (format == 3) return where(file, type, field);
+  return "IC file " + quoted(file) + ": " + detail::binary_label_of_field(field) + " block (" +
+         field + "), type " + std::to_string(type);
 }
 
 std::string shape_text(const std::vector<hsize_t>& dims) {
@@ -115,8 +119,9 @@ bool read_field(hid_t group, const std::string& file, const Piece& pc, const Fie
 }
 
 // Value checks of one piece after all its fields are in the store.
-void check_piece(const std::string& file, const Piece& pc, const std::set<std::string>& read,
-                 particles::ParticleStore& store, bool entropy_ics) {
+void check_piece(int format, const std::string& file, const Piece& pc,
+                 const std::set<std::string>& read, particles::ParticleStore& store,
+                 bool entropy_ics) {
   for (const FieldInfo& f : particles::field_registry()) {
     if (read.count(f.name) == 0) continue;
     particles::ColumnView col = f.column(store);
@@ -135,54 +140,66 @@ void check_piece(const std::string& file, const Piece& pc, const std::set<std::s
         else if (f.name == "SmoothingLength" && v < 0)
           problem = "expected a length >= 0";
         if (problem.empty()) continue;
-        throw InputError(where(file, pc.type, f.name) + " row " + std::to_string(pc.row0 + i) +
-                         " (ParticleID " + std::to_string(store.id[p]) + ") holds " + fmt(v) +
-                         "; " + problem);
+        throw InputError(where(format, file, pc.type, f.name) + " row " +
+                         std::to_string(pc.row0 + i) + " (ParticleID " +
+                         std::to_string(store.id[p]) + ") holds " + fmt(v) + "; " + problem);
       }
     }
   }
 }
 
+// HDF5: read the registry fields of one piece that its PartType group holds; returns their names.
+std::set<std::string> read_hdf5_piece(const detail::IcLayout& layout, const Piece& pc,
+                                      particles::ParticleStore& store) {
+  const std::string& file = layout.files[pc.file];
+  const std::string group_name = "PartType" + std::to_string(pc.type);
+  std::set<std::string> read;
+  try {
+    h5::H5Handle fh = h5::open_file(file, false);
+    if (!h5::has_object(fh.get(), group_name))
+      throw InputError("IC file " + quoted(file) + ": group " + group_name +
+                       " is missing although Header/NumPart_ThisFile[" + std::to_string(pc.type) +
+                       "] = " + std::to_string(pc.file_rows));
+    h5::H5Handle group = h5::open_group(fh.get(), group_name);
+    for (const FieldInfo& f : particles::field_registry()) {
+      if (!f.in_ics || (f.gas_only && pc.type != 0)) continue;
+      if (read_field(group.get(), file, pc, f, store)) read.insert(f.name);
+    }
+  } catch (const h5::H5Error& e) {
+    throw InputError("IC file " + quoted(file) + ", " + group_name + ": " + e.what());
+  }
+  return read;
+}
+
+// Reads the fields of one piece into the store; returns the registry names it filled.
+using PieceReader = std::function<std::set<std::string>(const Piece&)>;
+
 // Read this rank's pieces; returns the names of optional gas fields absent from some piece.
-std::set<std::string> read_pieces(const detail::IcLayout& layout, const std::vector<Piece>& pieces,
+std::set<std::string> read_pieces(const detail::IcLayout& layout, int format,
+                                  const std::vector<Piece>& pieces, const PieceReader& read_piece,
                                   particles::ParticleStore& store) {
   std::set<std::string> missing;
   for (const Piece& pc : pieces) {
     const std::string& file = layout.files[pc.file];
-    const std::string group_name = "PartType" + std::to_string(pc.type);
-    std::set<std::string> read;
-    try {
-      h5::H5Handle fh = h5::open_file(file, false);
-      if (!h5::has_object(fh.get(), group_name))
-        throw InputError("IC file " + quoted(file) + ": group " + group_name +
-                         " is missing although Header/NumPart_ThisFile[" + std::to_string(pc.type) +
-                         "] = " + std::to_string(pc.file_rows));
-      h5::H5Handle group = h5::open_group(fh.get(), group_name);
-      for (const FieldInfo& f : particles::field_registry()) {
-        if (!f.in_ics || (f.gas_only && pc.type != 0)) continue;
-        if (read_field(group.get(), file, pc, f, store)) {
-          read.insert(f.name);
-          continue;
-        }
-        const double table_mass = layout.header.mass_table[pc.type];
-        if (f.name == "Masses") {
-          // GADGET convention: a type with one mass has it in MassTable and no Masses dataset.
-          if (!(table_mass > 0))
-            throw InputError(where(file, pc.type, "Masses") + " is missing and Header/MassTable[" +
-                             std::to_string(pc.type) + "] = " + fmt(table_mass) +
-                             "; expected one of them to give the masses (> 0)");
-          std::fill(store.mass.begin() + pc.offset, store.mass.begin() + pc.offset + pc.n,
-                    table_mass);
-        } else if (f.required_in_ics) {
-          throw InputError(where(file, pc.type, f.name) + " is missing (required dataset)");
-        } else {
-          missing.insert(f.name);
-        }
+    const std::set<std::string> read = read_piece(pc);
+    for (const FieldInfo& f : particles::field_registry()) {
+      if (!f.in_ics || (f.gas_only && pc.type != 0) || read.count(f.name)) continue;
+      const double table_mass = layout.header.mass_table[pc.type];
+      if (f.name == "Masses") {
+        // GADGET convention: a type with one mass has it in MassTable and no Masses dataset.
+        if (!(table_mass > 0))
+          throw InputError(where(format, file, pc.type, "Masses") +
+                           " is missing and Header/MassTable[" + std::to_string(pc.type) + "] = " +
+                           fmt(table_mass) + "; expected one of them to give the masses (> 0)");
+        std::fill(store.mass.begin() + pc.offset, store.mass.begin() + pc.offset + pc.n,
+                  table_mass);
+      } else if (f.required_in_ics) {
+        throw InputError(where(format, file, pc.type, f.name) + " is missing (required dataset)");
+      } else {
+        missing.insert(f.name);
       }
-    } catch (const h5::H5Error& e) {
-      throw InputError("IC file " + quoted(file) + ", " + group_name + ": " + e.what());
     }
-    check_piece(file, pc, read, store, layout.header.entropy_ics);
+    check_piece(format, file, pc, read, store, layout.header.entropy_ics);
   }
   return missing;
 }
@@ -349,23 +366,32 @@ std::optional<Vec3> resolve_box_sides(const std::vector<double>& param_box, cons
 
 IcData read_initial_conditions(const mpi::Communicator& comm, const std::string& init_cond_file,
                                const IcReadOptions& opts, particles::ParticleStore& out) {
+  // Identical options on every rank: the same verdict without a collective.
+  if (opts.format < 1 || opts.format > 3)
+    throw InputError("ICFormat = " + std::to_string(opts.format) +
+                     "; expected 1 or 2 (GADGET binary) or 3 (HDF5)");
+  const bool binary = opts.format != 3;
   h5::silence_hdf5_errors();
   // ---- phase A: rank 0 finds the files and reads every header --------------------------------
   std::optional<std::string> error;
   std::string blob;
   if (comm.is_root()) {
     try {
-      blob = detail::serialize(detail::read_ic_layout(init_cond_file, opts.dim));
+      blob = binary ? detail::serialize(detail::read_binary_ic_set(init_cond_file, opts.format))
+                    : detail::serialize(detail::read_ic_layout(init_cond_file, opts.dim));
     } catch (const std::exception& e) {
       error = e.what();
     }
   }
   if (auto agreed = comm.agree_on_error(error)) throw InputError(*agreed);
   comm.broadcast(blob);
-  const detail::IcLayout layout = detail::deserialize(blob);
+  detail::BinaryIcSet binary_set;
+  if (binary) binary_set = detail::deserialize_binary(blob);
+  const detail::IcLayout layout = binary ? binary_set.layout : detail::deserialize(blob);
 
   IcData data;
   data.header = layout.header;
+  data.header.format = opts.format;
   data.files = layout.files;
   // Identical inputs on every rank, so every rank reaches the same verdict without a collective.
   std::optional<Vec3> sides = resolve_box_sides(opts.box_size, layout.header, opts.dim);
@@ -400,16 +426,23 @@ IcData read_initial_conditions(const mpi::Communicator& comm, const std::string&
   // The optional gas columns are the caller's choice.
   const bool with_velocity_gradient = out.with_velocity_gradient;
   const bool with_rho_sync = out.with_rho_sync;
+  const bool with_pm = out.with_pm;
   out = particles::ParticleStore{};
   out.with_velocity_gradient = with_velocity_gradient;
   out.with_rho_sync = with_rho_sync;
+  out.with_pm = with_pm;
   out.resize(n_local, n_gas);
   for (const Piece& pc : pieces)
     std::fill(out.type.begin() + pc.offset, out.type.begin() + pc.offset + pc.n,
               static_cast<std::int8_t>(pc.type));
   std::set<std::string> missing;
+  PieceReader read_piece = [&](const Piece& pc) { return read_hdf5_piece(layout, pc, out); };
+  if (binary)
+    read_piece = [&](const Piece& pc) {
+      return detail::read_binary_rows(binary_set, pc.file, pc.type, pc.row0, pc.n, pc.offset, out);
+    };
   try {
-    missing = read_pieces(layout, pieces, out);
+    missing = read_pieces(layout, opts.format, pieces, read_piece, out);
   } catch (const std::exception& e) {
     error = e.what();
   }

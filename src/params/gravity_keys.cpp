@@ -5,6 +5,7 @@
 #include <variant>
 #include <vector>
 
+#include "gadfly/base/types.hpp"
 #include "internal.hpp"
 
 namespace gadfly::params::detail {
@@ -25,7 +26,7 @@ void pm_check(const ParameterSetBuilder& set, const std::string& file,
     errors.push_back(line("PMGRID") +
                      ": key 'PMGRID' is > 0 but SelfGravityOn is 0: the PM mesh computes "
                      "self-gravity; expected SelfGravityOn 1 or PMGRID 0");
-  for (const char* key : {"ASMTH", "RCUT"})
+  for (const char* key : {"ASMTH", "RCUT", "MaxRMSDisplacementFac"})
     if (given(key) && !mesh)
       errors.push_back(line(key) + ": key '" + key +
                        "' acts on TreePM only, and PMGRID is 0: expected PMGRID > 0 or no such "
@@ -35,7 +36,27 @@ void pm_check(const ParameterSetBuilder& set, const std::string& file,
 void cosmology_check(const ParameterSetBuilder& set, const std::string& file,
                      std::vector<std::string>& errors) {
   const Value& on = set.value(index_of("ComovingIntegrationOn"));
-  if (!(std::holds_alternative<long long>(on) && std::get<long long>(on) == 1)) return;
+  const bool comoving = std::holds_alternative<long long>(on) && std::get<long long>(on) == 1;
+  if (!comoving) {
+    // A physical maximum of the softening acts only where the softening is comoving.
+    for (int c = 0; c < kNumTypes; ++c) {
+      const std::string key = "SofteningMaxPhysClass" + std::to_string(c);
+      const std::size_t k = index_of(key);
+      const Value& v = set.value(k);
+      if (set.line(k) > 0 && std::holds_alternative<double>(v) && std::get<double>(v) > 0)
+        errors.push_back(file + ":" + std::to_string(set.line(k)) + ": key '" + key +
+                         "' acts in comoving runs only, and ComovingIntegrationOn is 0: expected "
+                         "ComovingIntegrationOn 1 or no such line");
+    }
+    const std::size_t k = index_of("ICVelocitiesArePeculiar");
+    const Value& pec = set.value(k);
+    if (set.line(k) > 0 && std::holds_alternative<long long>(pec) && std::get<long long>(pec) == 1)
+      errors.push_back(file + ":" + std::to_string(set.line(k)) +
+                       ": key 'ICVelocitiesArePeculiar' is 1 but ComovingIntegrationOn is 0: the "
+                       "velocity convention is that of comoving ICs; expected "
+                       "ComovingIntegrationOn 1 or no such line");
+    return;
+  }
   auto number = [&](const char* key, double& out) {
     const Value& v = set.value(index_of(key));
     if (!std::holds_alternative<double>(v)) return false;

@@ -17,19 +17,12 @@ const std::vector<std::pair<std::string_view, std::string_view>>& not_implemente
       {"ErrTolThetaMax",
        "GADGET-4's upper bound on the opening angle of the relative "
        "criterion is not implemented; the 0.6 l rule guards against wide nodes"},
-      {"SofteningMaxPhysClass0", "comoving runs soften at a fixed comoving length so far"},
-      {"SofteningMaxPhysClass1", "comoving runs soften at a fixed comoving length so far"},
-      {"SofteningMaxPhysClass2", "comoving runs soften at a fixed comoving length so far"},
-      {"SofteningMaxPhysClass3", "comoving runs soften at a fixed comoving length so far"},
-      {"SofteningMaxPhysClass4", "comoving runs soften at a fixed comoving length so far"},
-      {"SofteningMaxPhysClass5", "comoving runs soften at a fixed comoving length so far"},
       {"MinGasHsmlFractional",
-       "it is relative to the gravitational softening, which arrives with "
-       "self-gravity; use MaxHsml for an upper bound"},
-      {"Hubble", "H0 in internal units arrives with comoving integration (cosmology)"},
-      {"ICVelocitiesArePeculiar",
-       "the velocity convention of comoving ICs arrives with comoving "
-       "integration (cosmology)"},
+       "a floor on H relative to the gravitational softening is not implemented (MaxHsml "
+       "bounds H from above)"},
+      {"Hubble",
+       "gadfly derives H0 in internal units from the unit system (100 km/s/Mpc times "
+       "UnitLength_in_cm / UnitVelocity_in_cm_per_s, with h-scaled units)"},
       {"CpuTimeBetRestartFile",
        "restart files are not written yet; TimeLimitCPU ends a run with "
        "a final snapshot"},

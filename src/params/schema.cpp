@@ -5,6 +5,7 @@
 // key may change on restart follows GADGET-4's PARAM_CHANGEABLE list. docs/parameters.md is
 // generated from this table (test_params_doc fails if it drifts).
 #include <algorithm>
+#include <deque>
 #include <string>
 #include <unordered_map>
 
@@ -134,12 +135,45 @@ std::string plain_base_name(const Value& v) {
 
 using S = Section;
 
+// GADGET-4's softening classes: a comoving length and a physical maximum for each, and the
+// class of each particle type. KeySpec holds views: the generated names and docs live in `text`
+// (a deque: its elements never move) for the program's lifetime.
+void add_softening_keys(std::vector<KeySpec>& keys) {
+  static std::deque<std::string> text;
+  auto keep = [](std::string s) -> std::string_view { return text.emplace_back(std::move(s)); };
+  for (int c = 0; c < kNumTypes; ++c) {
+    const std::string n = std::to_string(c);
+    keys.push_back(real(keep("SofteningComovingClass" + n), S::Gravity)
+                       .def(0)
+                       .ge(0)
+                       .doc(keep("Plummer-equivalent softening length of softening class " + n +
+                                 " (GADGET-4; spline support 2.8 times it; 0 = unsoftened)")));
+  }
+  for (int c = 0; c < kNumTypes; ++c) {
+    const std::string n = std::to_string(c);
+    keys.push_back(real(keep("SofteningMaxPhysClass" + n), S::Gravity)
+                       .def(0)
+                       .ge(0)
+                       .doc(keep("comoving runs: the largest physical softening of class " + n +
+                                 " (GADGET-4): the comoving length is min(SofteningComovingClass" +
+                                 n + ", this / a); 0 = no maximum")));
+  }
+  for (int t = 0; t < kNumTypes; ++t) {
+    const std::string n = std::to_string(t);
+    keys.push_back(integer(keep("SofteningClassOfPartType" + n), S::Gravity)
+                       .def(t)
+                       .one_of({0, 1, 2, 3, 4, 5})
+                       .doc(keep("softening class of particle type " + n +
+                                 " (GADGET-4; default: class " + n + ")")));
+  }
+}
+
 std::vector<KeySpec> build_schema() {
-  return {
+  std::vector<KeySpec> keys = {
       // Files
       text("InitCondFile", S::Files)
           .required()
-          .doc("initial-conditions file, with or without .hdf5"),
+          .doc("initial-conditions file (HDF5: with or without .hdf5)"),
       text("OutputDir", S::Files)
           .def_text("output")
           .restart_ok()
@@ -152,10 +186,11 @@ std::vector<KeySpec> build_schema() {
           .doc("snapshot base name: files are OutputDir/base_NNN.hdf5 (no '.' or '/')"),
       integer("ICFormat", S::Files)
           .def(3)
-          .one_of({3})
+          .one_of({1, 2, 3})
           .restart_ok()
-          .check(hdf5_only)
-          .doc("format of the initial conditions: 3 = HDF5 (GADGET or SWIFT flavour)"),
+          .doc("format of the initial conditions (GADGET-4 meaning): 1 = GADGET binary (Fortran "
+               "records), 2 = GADGET binary with 4-character block labels, 3 = HDF5 (GADGET or "
+               "SWIFT flavour)"),
       integer("SnapFormat", S::Files)
           .def(3)
           .one_of({3})
@@ -421,65 +456,20 @@ std::vector<KeySpec> build_schema() {
           .def(7.0)
           .gt(0)
           .doc("TreePM: short-range tree forces out to RCUT r_s (GADGET-4)"),
+      real("MaxRMSDisplacementFac", S::Gravity)
+          .def(0.25)
+          .gt(0)
+          .restart_ok()
+          .doc("TreePM: the PM step moves each type's rms particle at most this fraction of "
+               "min(mean spacing, r_s) (GADGET-2 rule, numerics.md 6.3)"),
       real("ErrTolIntAccuracy", S::Gravity)
           .def(0.025)
           .gt(0)
           .restart_ok()
           .doc("gravitational time step dt = sqrt(2 eta eps / |a|) (GADGET-4 eta)"),
-      real("SofteningComovingClass0", S::Gravity)
-          .def(0)
-          .ge(0)
-          .doc("Plummer-equivalent softening length of softening class 0 (GADGET-4; spline "
-               "support 2.8 times it; 0 = unsoftened)"),
-      real("SofteningComovingClass1", S::Gravity)
-          .def(0)
-          .ge(0)
-          .doc("Plummer-equivalent softening length of softening class 1 (GADGET-4; spline "
-               "support 2.8 times it; 0 = unsoftened)"),
-      real("SofteningComovingClass2", S::Gravity)
-          .def(0)
-          .ge(0)
-          .doc("Plummer-equivalent softening length of softening class 2 (GADGET-4; spline "
-               "support 2.8 times it; 0 = unsoftened)"),
-      real("SofteningComovingClass3", S::Gravity)
-          .def(0)
-          .ge(0)
-          .doc("Plummer-equivalent softening length of softening class 3 (GADGET-4; spline "
-               "support 2.8 times it; 0 = unsoftened)"),
-      real("SofteningComovingClass4", S::Gravity)
-          .def(0)
-          .ge(0)
-          .doc("Plummer-equivalent softening length of softening class 4 (GADGET-4; spline "
-               "support 2.8 times it; 0 = unsoftened)"),
-      real("SofteningComovingClass5", S::Gravity)
-          .def(0)
-          .ge(0)
-          .doc("Plummer-equivalent softening length of softening class 5 (GADGET-4; spline "
-               "support 2.8 times it; 0 = unsoftened)"),
-      integer("SofteningClassOfPartType0", S::Gravity)
-          .def(0)
-          .one_of({0, 1, 2, 3, 4, 5})
-          .doc("softening class of particle type 0 (GADGET-4; default: class 0)"),
-      integer("SofteningClassOfPartType1", S::Gravity)
-          .def(1)
-          .one_of({0, 1, 2, 3, 4, 5})
-          .doc("softening class of particle type 1 (GADGET-4; default: class 1)"),
-      integer("SofteningClassOfPartType2", S::Gravity)
-          .def(2)
-          .one_of({0, 1, 2, 3, 4, 5})
-          .doc("softening class of particle type 2 (GADGET-4; default: class 2)"),
-      integer("SofteningClassOfPartType3", S::Gravity)
-          .def(3)
-          .one_of({0, 1, 2, 3, 4, 5})
-          .doc("softening class of particle type 3 (GADGET-4; default: class 3)"),
-      integer("SofteningClassOfPartType4", S::Gravity)
-          .def(4)
-          .one_of({0, 1, 2, 3, 4, 5})
-          .doc("softening class of particle type 4 (GADGET-4; default: class 4)"),
-      integer("SofteningClassOfPartType5", S::Gravity)
-          .def(5)
-          .one_of({0, 1, 2, 3, 4, 5})
-          .doc("softening class of particle type 5 (GADGET-4; default: class 5)"),
+  };
+  add_softening_keys(keys);
+  const std::vector<KeySpec> rest = {
       flag("AdaptiveGasSoftening", S::Gravity)
           .def(0)
           .doc("1 = gas softening follows the kernel: spline support max(H, 2.8 eps of the gas "
@@ -536,11 +526,15 @@ std::vector<KeySpec> build_schema() {
           .doc("upper end (inclusive) of the frozen ID range"),
 
       // Cosmology
+      flag("ICVelocitiesArePeculiar", S::Cosmology)
+          .def(0)
+          .doc("comoving runs: 1 = the ICs' velocities are peculiar velocities v_pec (GIZMO), "
+               "0 = GADGET's v_pec / sqrt(a)"),
       flag("ComovingIntegrationOn", S::Cosmology)
           .def(0)
           .doc("1 = expanding background (numerics.md 7): TimeBegin, TimeMax and output times "
-               "are scale factors, the timeline is uniform in ln a; collisionless particles only "
-               "so far"),
+               "are scale factors, the timeline is uniform in ln a; gas with SPH or MFM in "
+               "comoving form (numerics.md 7.3-7.4)"),
       real("Omega0", S::Cosmology)
           .def(0)
           .ge(0)
@@ -621,6 +615,8 @@ std::vector<KeySpec> build_schema() {
           .doc("memory limit per rank in MB: the run stops with an error when a rank's peak "
                "resident memory exceeds it, checked after every step (0 = no limit)"),
   };
+  keys.insert(keys.end(), rest.begin(), rest.end());
+  return keys;
 }
 
 }  // namespace

@@ -121,6 +121,24 @@ gadfly_regression(NAME regression.gravity.periodic_plane_wave.treepm
 # Comoving integration (numerics.md 7, 8.10): the dark-matter Zel'dovich pancake before its
 # caustic, TreePM, 1 and 2 ranks (~30 s).
 gadfly_regression(NAME regression.cosmology.zeldovich_dm SCRIPT zeldovich.py NP 2 TIMEOUT 900)
+# Comoving gas (numerics.md 7.3-7.4, 8.10), SPH and MFM: the static limit against the physical
+# scheme at a = 0.5 and a uniform gas's adiabatic expansion (~10 s); the gas pancake before its
+# caustic with the entropy switch, 1 and 2 ranks (~45 s); after it, at z = 0, 32^3, against an
+# independent 1D solution (slow).
+foreach(scheme sph mfm)
+  set(exe $<TARGET_FILE:gadfly>)
+  if(scheme STREQUAL "mfm")
+    set(exe ${CMAKE_SOURCE_DIR}/build/mfm/gadfly)
+  endif()
+  gadfly_regression(NAME regression.cosmology.comoving_gas.${scheme} SCRIPT comoving_gas.py NP 2
+                    TIMEOUT 600 EXE ${exe})
+  gadfly_regression(NAME regression.cosmology.zeldovich_gas.${scheme} SCRIPT zeldovich.py NP 2
+                    TIMEOUT 900 EXE ${exe} ARGS --gas)
+  gadfly_regression(NAME regression.cosmology.zeldovich_post.${scheme} SCRIPT zeldovich_post.py
+                    NP 2 TIMEOUT 14400 EXE ${exe} LABELS "regression;slow")
+endforeach()
+# TreePM's own PM step: fewer mesh computations than steps, MaxRMSDisplacementFac acts (~70 s).
+gadfly_regression(NAME regression.gravity.pm_step SCRIPT pm_step.py NP 2 TIMEOUT 900)
 # Linear growth of a 32^3 dark-matter box from z = 49 to 1 against D(a)^2 (~3 min on 2 cores).
 gadfly_regression(NAME regression.cosmology.linear_growth SCRIPT linear_growth.py NP 2
                   TIMEOUT 2400)
@@ -315,3 +333,7 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/../formats/CMakeLists.txt)
   add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../formats ${CMAKE_CURRENT_BINARY_DIR}/../formats)
 endif()
+
+# 8. GADGET legacy binary ICs (ICFormat 1 and 2, gadfly_ics.gadget_binary) start the same run as
+#    HDF5 ICs: identical snapshots at TimeBegin (2 ranks).
+gadfly_regression(NAME regression.ics.binary_formats SCRIPT binary_ics.py NP 2 ARGS --np 2)

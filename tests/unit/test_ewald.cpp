@@ -150,7 +150,9 @@ void check_against_ewald_sum(const std::vector<Body>& set, const char* name, boo
       EXPECT_LT(median, 1e-3) << name;
       // The potential (units G M / L): the table's trilinear error ~1.2e-4 per interaction;
       // without the correction's second-moment term (interactions.hpp) it was 2.6e-4.
-      if (homogeneous) EXPECT_LT(pot_err, 2e-4) << name;
+      if (homogeneous) {
+        EXPECT_LT(pot_err, 2e-4) << name;
+      }
     } else if (!homogeneous) {
       // ErrTolTheta 0.7: 1e-2, as for open boundaries (issue 11). In a homogeneous set the net
       // force is a small remainder of cancelling pulls, and a fixed opening angle does not

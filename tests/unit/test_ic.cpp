@@ -18,28 +18,13 @@
 #include "gadfly/io/hdf5_helpers.hpp"
 #include "gadfly/io/ic_reader.hpp"
 #include "gadfly/mpi/communicator.hpp"
-
-namespace fs = std::filesystem;
-using gadfly::InputError;
-using gadfly::Vec3;
-using gadfly::io::IcData;
-using gadfly::io::IcReadOptions;
-using gadfly::io::h5::H5Handle;
-using gadfly::mpi::Communicator;
-using gadfly::particles::ParticleStore;
-using Counts = std::array<std::uint64_t, 6>;
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "message: " << (text)
+#include "ic_test_support.hpp"
 
 namespace {
 
-double uniform(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return ((x ^ (x >> 31)) >> 11) * 0x1.0p-53;
-}
+using ic_test::attr;
+using ic_test::dataset;
+using ic_test::uniform;
 
 // How to make one IC file.
 struct IcSpec {
@@ -57,21 +42,6 @@ struct IcSpec {
   int entropy = 0;
   double coord_scale = 1.0;  // coordinates in [0, scale * box)
 };
-
-void attr(hid_t loc, const char* name, hid_t ftype, hid_t mtype, const void* v, hsize_t n,
-          bool scalar = false) {
-  H5Handle s(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr), H5Sclose);
-  H5Handle a(H5Acreate2(loc, name, ftype, s.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  H5Awrite(a.get(), mtype, v);
-}
-
-void dataset(hid_t loc, const std::string& name, hid_t ftype, hid_t mtype, const void* v,
-             std::vector<hsize_t> dims) {
-  H5Handle s(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  H5Handle d(H5Dcreate2(loc, name.c_str(), ftype, s.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-             H5Dclose);
-  if (dims[0] > 0) H5Dwrite(d.get(), mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
-}
 
 void write_ic(const std::string& path, const IcSpec& spec,
               const std::function<void(hid_t)>& mutate = {}) {

@@ -381,6 +381,9 @@ TEST(ParamsParse, TreePmKeysNeedTheMesh) {
             "run.param:5: key 'ASMTH' acts on TreePM only, and PMGRID is 0: expected PMGRID > 0 "
             "or no such line");
   EXPECT_TRUE(parse(kMinimal + "RCUT 7\n").ok());  // the default: inert
+  EXPECT_EQ(only_error(parse(kMinimal + "MaxRMSDisplacementFac 0.1\n")),
+            "run.param:5: key 'MaxRMSDisplacementFac' acts on TreePM only, and PMGRID is 0: "
+            "expected PMGRID > 0 or no such line");
   if (gadfly::kDim == 3) {
     EXPECT_TRUE(parse(kMinimal + "SelfGravityOn 1\nPMGRID 32\nASMTH 2\nRCUT 5\n").ok());
   }
@@ -401,13 +404,16 @@ TEST(ParamsParse, TreeDomainUpdateFrequencyNeedsSelfGravity) {
 TEST(ParamsParse, KeysNotImplementedYetRefusedByName) {
   // GADGET-4 keys whose module does not exist yet: refused, never accepted and ignored.
   EXPECT_EQ(only_error(parse(kMinimal + "SofteningMaxPhysClass1 0.5\n")),
-            "run.param:5: key 'SofteningMaxPhysClass1': not implemented yet (comoving runs "
-            "soften at a fixed comoving length so far); remove the line");
+            "run.param:5: key 'SofteningMaxPhysClass1' acts in comoving runs only, and "
+            "ComovingIntegrationOn is 0: expected ComovingIntegrationOn 1 or no such line");
+  EXPECT_EQ(only_error(parse(kMinimal + "ICVelocitiesArePeculiar 1\n")),
+            "run.param:5: key 'ICVelocitiesArePeculiar' is 1 but ComovingIntegrationOn is 0: the "
+            "velocity convention is that of comoving ICs; expected ComovingIntegrationOn 1 or no "
+            "such line");
   EXPECT_EQ(only_error(parse(kMinimal + "CpuTimeBetRestartFile 3600\n")),
             "run.param:5: key 'CpuTimeBetRestartFile': not implemented yet (restart files are not "
             "written yet; TimeLimitCPU ends a run with a final snapshot); remove the line");
-  for (const char* key :
-       {"ErrTolThetaMax", "MinGasHsmlFractional", "Hubble", "ICVelocitiesArePeculiar"}) {
+  for (const char* key : {"ErrTolThetaMax", "MinGasHsmlFractional", "Hubble"}) {
     const std::string e = only_error(parse(kMinimal + key + " 1\n"));
     EXPECT_NE(e.find(std::string("key '") + key + "': not implemented yet ("), std::string::npos)
         << e;
@@ -415,11 +421,15 @@ TEST(ParamsParse, KeysNotImplementedYetRefusedByName) {
   }
 }
 
-TEST(ParamsParse, OnlyHdf5Formats) {
-  EXPECT_EQ(only_error(parse(kMinimal + "ICFormat 1\n")),
-            "run.param:5: key 'ICFormat' value '1' refused: legacy GADGET binary formats 1 and 2 "
-            "are not supported: expected 3 (HDF5); convert the file with GADGET-4 (restart flag "
-            "5) or a Python script");
+TEST(ParamsParse, IcFormatsBinaryAndHdf5SnapshotsHdf5Only) {
+  for (const char* f : {"1", "2", "3"}) {
+    const ParseResult r = parse(kMinimal + "ICFormat " + f + "\n");
+    EXPECT_TRUE(r.errors.empty()) << (r.errors.empty() ? "" : r.errors[0]);
+  }
+  EXPECT_EQ(only_error(parse(kMinimal + "ICFormat 0\n")),
+            "run.param:5: key 'ICFormat' value '0' not allowed: expected one of 1, 2, 3");
+  EXPECT_EQ(only_error(parse(kMinimal + "ICFormat 4\n")),
+            "run.param:5: key 'ICFormat' value '4' not allowed: expected one of 1, 2, 3");
   EXPECT_EQ(only_error(parse(kMinimal + "SnapFormat 4\n")),
             "run.param:5: key 'SnapFormat' value '4' not allowed: expected 3");
 }
@@ -447,8 +457,8 @@ TEST(ParamsParse, DuplicateKeyNamesBothLines) {
 TEST(ParamsParse, MissingRequiredKeysNameTheFile) {
   const ParseResult r = parse("TimeBegin 0\nTimeMax 1\nTimeBetSnapshot 0.1\n");
   EXPECT_EQ(only_error(r),
-            "run.param: missing required key 'InitCondFile' (a string: initial-conditions file, "
-            "with or without .hdf5)");
+            "run.param: missing required key 'InitCondFile' (a string: initial-conditions file "
+            "(HDF5: with or without .hdf5))");
   const ParseResult none = parse("% only a comment\n");
   EXPECT_EQ(none.errors.size(), 4u) << all_errors(none);  // three required + TimeBetSnapshot
 }

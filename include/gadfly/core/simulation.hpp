@@ -108,6 +108,9 @@ class Simulation {
   void set_up_cosmology();
   /// Self-gravity in a periodic cube: the PM mesh (PMGRID > 0) or Ewald's table (collective).
   void set_up_periodic_gravity();
+  /// Plummer-equivalent softening of type t now: its class's comoving length, at most
+  /// SofteningMaxPhysClass / a in comoving runs (GADGET-4).
+  double type_softening(int t) const;
   /// Plummer-equivalent softening of particle i (its type's class; adaptive gas: support / 2.8).
   double softening_of(std::size_t i) const;
   /// PM07's xi of every local particle (adaptive gas softening; -1 for collisionless ones).
@@ -117,8 +120,23 @@ class Simulation {
   /// Whether the gravity tree is kept (refreshed) at this sync point instead of rebuilt, so that
   /// particles keep their ranks (collective; TreeDomainUpdateFrequency).
   bool keep_gravity_tree() const;
-  /// The sync point at tick now for the scheme's loops (next_sync: now until known).
-  hydro::SyncPoint sync_point(IntTime now) const { return {now, now, timeline_.tick_length()}; }
+  /// The sync point at tick now for the scheme's loops (next_sync: now until known). Comoving:
+  /// a tick of d ln a lasts d ln a / H(a) of physical time, evaluated at now (GIZMO's rule: the
+  /// pair intervals are centred on now, so the conversion is second order; numerics.md 7.2).
+  hydro::SyncPoint sync_point(IntTime now) const;
+  /// TreePM: whether tick now ends the PM step, where the mesh force of every particle is
+  /// computed and the long-range half-kicks are paid (numerics.md 6.3).
+  bool pm_due() const { return pm_ != nullptr && ti_current_ == pm_ti_end_; }
+  /// The gravity kick factor between ticks t1 and t2: their time difference, or comoving
+  /// K_g = int dt / a (numerics.md 7.2).
+  double gravity_kick_factor(IntTime t1, IntTime t2) const;
+  /// TreePM: the PM step starting now, in ticks (numerics.md 6.3: MaxSizeTimestep and, in
+  /// comoving runs, GADGET's rms-displacement limit per type; 0 at a segment end).
+  IntTime pm_step_ticks() const;
+  /// The scale factor now (1 without comoving integration).
+  double scale_factor() const { return cosmo_ ? current_time() : 1.0; }
+  /// a and H now, for the gas's conversions (numerics.md 7.1).
+  hydro::Expansion expansion() const;
 
   const mpi::Communicator& comm_;
   params::ParameterSet params_;
@@ -136,6 +154,9 @@ class Simulation {
   double tree_refresh_seconds_ = 0;                 ///< wall seconds of the refreshes (this rank)
   double pm_seconds_ = 0;                           ///< wall seconds of the PM forces (this rank)
   long long pm_computations_ = 0;                   ///< PM force computations of the run
+  // TreePM's own step (numerics.md 6.3): [pm_ti_begin_, pm_ti_end_] on the segment's timeline;
+  // the long-range kicks are paid up to pm_ti_paid_, the step's midpoint.
+  IntTime pm_ti_begin_ = 0, pm_ti_end_ = 0, pm_ti_paid_ = 0;
   bool overwrite_;
 
   Box box_;

@@ -23,7 +23,8 @@ class EntropySwitch {
   /// The synchronised u of gas particle i closing its step, given the energy equation's u_new:
   /// the adiabat u_old (rho / rho_old)^(gamma - 1) where 0.01 |g| dx > max(u_old / 2, u_new),
   /// else u_new. p.rho_sync holds rho_old; records rho for the next step.
-  double apply(particles::ParticleStore& p, std::size_t i, double u_old, double u_new);
+  double apply(particles::ParticleStore& p, std::size_t i, double u_old, double u_new,
+               double a = 1);
   /// One log line for a step in which the switch fired (collective: counts over all ranks).
   void report_step(const mpi::Communicator& comm, long long step);
   /// The run's totals, if it ever fired.

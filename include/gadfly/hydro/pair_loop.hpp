@@ -28,11 +28,28 @@
 
 namespace gadfly::hydro {
 
+/// The expansion of space at a sync point (numerics.md 7.1): positions, smoothing lengths,
+/// densities and areas are comoving, velocities canonical (w = a^2 dx/dt), u physical, and the
+/// store's pressure is P_c = a^3 P (so that P_c / rho_c = P / rho and c is physical). The pair
+/// code converts with these factors; a run without comoving integration has a = 1, H = 0, and
+/// every conversion multiplies by 1 or adds 0, so its results are bitwise those without them.
+struct Expansion {
+  double a = 1;       ///< scale factor
+  double hubble = 0;  ///< H(a), per unit of physical time
+  /// 1 / a: canonical velocity w to peculiar velocity w / a.
+  double inv_a() const { return 1 / a; }
+  /// a^-3: comoving density (or P_c) to physical.
+  double inv_a3() const { return 1 / (a * a * a); }
+  /// H a: the Hubble flow's physical velocity per unit of comoving separation.
+  double hubble_a() const { return hubble * a; }
+};
+
 /// The sync point a pair loop runs at.
 struct SyncPoint {
   IntTime now = 0;        ///< the current tick
   IntTime next_sync = 0;  ///< the next sync point (a woken particle ends its step there)
-  double tick = 0;        ///< length of one tick
+  double tick = 0;        ///< length of one tick in physical time (comoving: d ln a / H(a))
+  Expansion cosmo;        ///< a and H at `now` (a = 1, H = 0 without comoving integration)
 };
 
 /// The time-step limiter's settings (WakeUpFactor, TimeBinNeighbourMaxDelta).

@@ -1,6 +1,6 @@
-/// @file ic_reader.hpp  Reads HDF5 initial conditions (GADGET or SWIFT flavour, one or many
-/// files) into the local ParticleStore of every rank, with thorough validation
-/// (formats.md 1.9 "Reading ICs", DESIGN.md section 10).
+/// @file ic_reader.hpp  Reads initial conditions, HDF5 (GADGET or SWIFT flavour) or GADGET's
+/// legacy binary formats 1 and 2, one or many files, into the local ParticleStore of every rank,
+/// with thorough validation (formats.md 1.9 "Reading ICs", DESIGN.md section 10).
 ///
 /// Every check ends in Communicator::agree_on_error, so all ranks throw the same InputError and
 /// no rank is left waiting in a collective while another has thrown.
@@ -34,6 +34,7 @@ struct IcHeader {
   bool entropy_ics = false;         ///< Flag_Entropy_ICs[0] != 0: InternalEnergy holds entropy A
   std::string flavour;              ///< "GADGET" or "SWIFT"
   std::uint64_t ignored_type6 = 0;  ///< SWIFT neutrinos (type 6) found and skipped
+  int format = 3;                   ///< ICFormat of the files: 1, 2 (GADGET binary) or 3 (HDF5)
 };
 
 /// Options of the reader, taken from the parameter file by the caller.
@@ -43,6 +44,11 @@ struct IcReadOptions {
   /// Axes with a box are periodic (coordinates are wrapped into [0, L)).
   bool periodic = true;
   int dim = kDim;  ///< spatial dimension of the build
+  /// ICFormat (GADGET-4 meaning): 1 = binary Fortran records (GADGET-2 user guide 6.3), 2 = the
+  /// same with 4-character block labels (6.4), 3 = HDF5. Binary headers map onto IcHeader:
+  /// npart -> NumPart_ThisFile, npartTotal (+ high word) -> NumPart_Total, massarr ->
+  /// MassTable, flag_entropy_instead_u -> Flag_Entropy_ICs, BoxSize -> a scalar BoxSize.
+  int format = 3;
 };
 
 /// Result of reading the ICs (particles go to the store passed in).
@@ -54,9 +60,11 @@ struct IcData {
   std::vector<std::string> files;     ///< the files that were read, in order
 };
 
-/// Read initial conditions collectively. init_cond_file may be given with or without ".hdf5";
-/// multi-file sets <base>.<k>.hdf5 are found from <base> and NumFilesPerSnapshot. Each rank gets
-/// a balanced contiguous share of each type, gas first; throws the same InputError on all ranks.
+/// Read initial conditions collectively. HDF5: init_cond_file may be given with or without
+/// ".hdf5"; multi-file sets <base>.<k>.hdf5 are found from <base> and NumFilesPerSnapshot.
+/// Binary (GADGET naming): the file as given, or the set <base>.0 ... <base>.<n-1> from <base>
+/// (tried first) or <base>.0 and the header's num_files. Each rank gets a balanced contiguous
+/// share of each type, gas first; throws the same InputError on all ranks.
 IcData read_initial_conditions(const mpi::Communicator& comm, const std::string& init_cond_file,
                                const IcReadOptions& opts, particles::ParticleStore& out);
 

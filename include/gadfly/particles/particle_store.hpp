@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "gadfly/build_config.hpp"
 #include "gadfly/base/types.hpp"
+#include "gadfly/build_config.hpp"
 
 namespace gadfly::particles {
 
@@ -34,47 +34,51 @@ class ParticleStore {
   std::vector<Vec3> prepaid_vel;      ///< velocity change already paid beyond the last sync
   std::vector<Vec3> acc_grav;         ///< gravitational acceleration of the last evaluation
   std::vector<double> potential;      ///< gravitational potential of the last evaluation
+  std::vector<Vec3> acc_pm;           ///< TreePM: long-range acceleration of the last PM step
+  std::vector<double> potential_pm;   ///< TreePM: long-range potential of the last PM step
   // --- gas only --------------------------------------------------------------------------
-  std::vector<double> u;              ///< specific internal energy
-  std::vector<double> hsml;           ///< kernel support radius H (GADGET "SmoothingLength")
-  std::vector<double> rho;            ///< density
-  std::vector<double> omega;          ///< grad-h factor f_i (numerics.md 2.1)
-  std::vector<double> div_v;          ///< velocity divergence (numerics.md 2.5)
-  std::vector<Vec3> curl_v;           ///< velocity curl
-  std::vector<double> num_ngb;        ///< effective neighbour number N_i (numerics.md 1.2)
-  std::vector<double> drho_dh;        ///< d rho_i / d H_i (for the grad-h terms, numerics.md 2.4)
-  std::vector<double> vsig_max;       ///< largest pair signal speed seen by the particle
+  std::vector<double> u;         ///< specific internal energy
+  std::vector<double> hsml;      ///< kernel support radius H (GADGET "SmoothingLength")
+  std::vector<double> rho;       ///< density
+  std::vector<double> omega;     ///< grad-h factor f_i (numerics.md 2.1)
+  std::vector<double> div_v;     ///< velocity divergence (numerics.md 2.5)
+  std::vector<Vec3> curl_v;      ///< velocity curl
+  std::vector<double> num_ngb;   ///< effective neighbour number N_i (numerics.md 1.2)
+  std::vector<double> drho_dh;   ///< d rho_i / d H_i (for the grad-h terms, numerics.md 2.4)
+  std::vector<double> vsig_max;  ///< largest pair signal speed seen by the particle
   std::vector<std::int8_t> min_ngb_bin;  ///< smallest time bin among the neighbours
-  std::vector<double> thermal_pred;   ///< thermal variable now (predicted if inactive)
-  std::vector<double> pressure;       ///< pressure now
-  std::vector<double> sound_speed;    ///< sound speed now
-  std::vector<Vec3> acc_hydro;        ///< hydrodynamic acceleration of the last evaluation
-  std::vector<double> dthermal_dt;    ///< rate of change of the thermal variable, last evaluation
-  std::vector<std::int8_t> wake_flag;  ///< set by a neighbour: cut the current step short
+  std::vector<double> thermal_pred;      ///< thermal variable now (predicted if inactive)
+  std::vector<double> pressure;          ///< pressure now
+  std::vector<double> sound_speed;       ///< sound speed now
+  std::vector<Vec3> acc_hydro;           ///< hydrodynamic acceleration of the last evaluation
+  std::vector<double> dthermal_dt;      ///< rate of change of the thermal variable, last evaluation
+  std::vector<std::int8_t> wake_flag;   ///< set by a neighbour: cut the current step short
   std::vector<double> prepaid_thermal;  ///< thermal-variable change paid beyond the last sync
   /// The evolved thermal variable, including what was paid beyond the last sync: the entropic
   /// function A = P / rho^gamma for SPH, the specific internal energy u for MFM.
   std::vector<double> thermal;
-  std::vector<double> balsara;        ///< Balsara (1995) switch f_B
-  std::vector<double> alpha;          ///< viscosity alpha (Cullen & Dehnen 2010 switch)
-  std::vector<double> div_v_prev;     ///< div v of the previous density loop (for d(div v)/dt)
-  std::vector<double> shock_r;        ///< R_i = sum_j sign(div v_j) m_j W_ij / rho_i (CD10)
-  std::vector<double> grav_xi;        ///< PM07 xi of adaptive gas softening, last active step
-  std::vector<double> rho_sync;       ///< density when the current step began (entropy switch;
-                                      ///< held only with with_rho_sync)
+  std::vector<double> balsara;     ///< Balsara (1995) switch f_B
+  std::vector<double> alpha;       ///< viscosity alpha (Cullen & Dehnen 2010 switch)
+  std::vector<double> div_v_prev;  ///< div v of the previous density loop (for d(div v)/dt)
+  std::vector<double> shock_r;     ///< R_i = sum_j sign(div v_j) m_j W_ij / rho_i (CD10)
+  std::vector<double> grav_xi;     ///< PM07 xi of adaptive gas softening, last active step
+  std::vector<double> rho_sync;    ///< density when the current step began (entropy switch;
+                                   ///< held only with with_rho_sync)
 
   // --- gas, MFM only (empty in SPH builds: a run pays nothing for a scheme it does not use) ---
-  std::vector<Sym3> gradmat;          ///< least-squares matrix B_i = E_i^-1 (numerics.md 4.3)
-  std::vector<double> n_cond;         ///< condition number of E_i after regularisation
-  std::vector<double> fce;            ///< face-closure error FCE_i (numerics.md 4.3)
-  std::vector<Vec3> grad_rho;         ///< limited gradient of rho (numerics.md 4.5-4.6)
-  std::vector<Vec3> grad_p;           ///< limited gradient of P
-  std::vector<Mat3> grad_vel;         ///< gradients of v: grad_vel[i][k] = grad v_k (MFM: limited)
+  std::vector<Sym3> gradmat;   ///< least-squares matrix B_i = E_i^-1 (numerics.md 4.3)
+  std::vector<double> n_cond;  ///< condition number of E_i after regularisation
+  std::vector<double> fce;     ///< face-closure error FCE_i (numerics.md 4.3)
+  std::vector<Vec3> grad_rho;  ///< limited gradient of rho (numerics.md 4.5-4.6)
+  std::vector<Vec3> grad_p;    ///< limited gradient of P
+  std::vector<Mat3> grad_vel;  ///< gradients of v: grad_vel[i][k] = grad v_k (MFM: limited)
 
   /// SPH builds: hold grad_vel too (ViscosityReconstruction); set before the first resize.
   bool with_velocity_gradient = false;
   /// Hold rho_sync (EnergyEntropySwitch); set before the first resize.
   bool with_rho_sync = false;
+  /// Hold acc_pm and potential_pm (TreePM, PMGRID > 0); set before the first resize.
+  bool with_pm = false;
 
   /// Number of local particles of every type.
   std::size_t size() const { return pos.size(); }
@@ -88,19 +92,60 @@ class ParticleStore {
   /// Call f(column) for every all-particle column (each a std::vector<T>&).
   template <class F>
   void for_each_column(F&& f) {
-    f(pos); f(vel); f(mass); f(id); f(type); f(key); f(cost);
-    f(time_bin); f(ti_begin); f(ti_end); f(ti_wake); f(ti_end_new);
-    f(vel_pred); f(prepaid_vel); f(acc_grav); f(potential);
+    f(pos);
+    f(vel);
+    f(mass);
+    f(id);
+    f(type);
+    f(key);
+    f(cost);
+    f(time_bin);
+    f(ti_begin);
+    f(ti_end);
+    f(ti_wake);
+    f(ti_end_new);
+    f(vel_pred);
+    f(prepaid_vel);
+    f(acc_grav);
+    f(potential);
+    if (with_pm) {
+      f(acc_pm);
+      f(potential_pm);
+    }
   }
   /// Call f(column) for every gas-only column.
   template <class F>
   void for_each_gas_column(F&& f) {
-    f(u); f(hsml); f(rho); f(omega); f(div_v); f(curl_v); f(num_ngb); f(drho_dh); f(vsig_max);
-    f(min_ngb_bin); f(thermal_pred); f(pressure); f(sound_speed); f(acc_hydro); f(dthermal_dt); f(wake_flag);
-    f(prepaid_thermal); f(thermal); f(balsara); f(alpha); f(div_v_prev); f(shock_r); f(grav_xi);
+    f(u);
+    f(hsml);
+    f(rho);
+    f(omega);
+    f(div_v);
+    f(curl_v);
+    f(num_ngb);
+    f(drho_dh);
+    f(vsig_max);
+    f(min_ngb_bin);
+    f(thermal_pred);
+    f(pressure);
+    f(sound_speed);
+    f(acc_hydro);
+    f(dthermal_dt);
+    f(wake_flag);
+    f(prepaid_thermal);
+    f(thermal);
+    f(balsara);
+    f(alpha);
+    f(div_v_prev);
+    f(shock_r);
+    f(grav_xi);
     if (with_rho_sync) f(rho_sync);
     if constexpr (config::kHydro == config::HydroKind::MFM) {
-      f(gradmat); f(n_cond); f(fce); f(grad_rho); f(grad_p);
+      f(gradmat);
+      f(n_cond);
+      f(fce);
+      f(grad_rho);
+      f(grad_p);
     }
     if (config::kHydro == config::HydroKind::MFM || with_velocity_gradient) f(grad_vel);
   }

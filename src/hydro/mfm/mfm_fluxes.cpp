@@ -25,14 +25,19 @@ namespace {
 constexpr int D = kDim;
 using Kernel = BuildKernel;
 
-MfmSide side_of(const particles::ParticleStore& p, std::size_t i) {
+// The side's state for the Riemann problem is physical (numerics.md 7.4): rho_c / a^3, P_c / a^3,
+// peculiar w / a, and their gradients per unit comoving length alike, so that the reconstruction
+// phi + grad phi . dx over comoving offsets gives physical face states. The geometry (H, V, B,
+// the face) stays comoving; the loop scales the area by a^2. With a = 1 nothing changes.
+MfmSide side_of(const particles::ParticleStore& p, std::size_t i, const Expansion& e) {
+  const double ia = e.inv_a(), ia3 = e.inv_a3();
   MfmSide s;
   s.pos = p.pos[i];
-  s.vel = p.vel_pred[i];
+  for (int d = 0; d < 3; ++d) s.vel[d] = p.vel_pred[i][d] * ia;
   s.radius = p.hsml[i];
   s.mass = p.mass[i];
-  s.rho = p.rho[i];
-  s.P = p.pressure[i];
+  s.rho = p.rho[i] * ia3;
+  s.P = p.pressure[i] * ia3;
   s.c = p.sound_speed[i];
   s.V = p.mass[i] / p.rho[i];
   s.f_grad = p.omega[i];
@@ -41,9 +46,11 @@ MfmSide side_of(const particles::ParticleStore& p, std::size_t i) {
   s.norm = Kernel::kNorm / kernels::detail::ipow<D>(s.radius);
   s.dnorm = s.norm / s.radius;
   s.B = p.gradmat[i];
-  s.grad_rho = p.grad_rho[i];
-  s.grad_p = p.grad_p[i];
-  s.grad_vel = p.grad_vel[i];
+  for (int d = 0; d < 3; ++d) {
+    s.grad_rho[d] = p.grad_rho[i][d] * ia3;
+    s.grad_p[d] = p.grad_p[i][d] * ia3;
+    for (int k = 0; k < 3; ++k) s.grad_vel[d][k] = p.grad_vel[i][d][k] * ia;
+  }
   s.id = p.id[i];
   s.sched = time::schedule_of(p, i);
   return s;
@@ -83,11 +90,12 @@ struct FailedPair {
   double rho_i, P_i, rho_j, P_j;
 };
 
-double energy_of_gas(const particles::ParticleStore& p) {
+// Thermal plus peculiar kinetic energy of the local gas (comoving: v = w / a).
+double energy_of_gas(const particles::ParticleStore& p, double inv_a2) {
   double e = 0;
   for (std::size_t i = 0; i < p.n_gas(); ++i) {
     const Vec3& v = p.vel[i];
-    e += p.mass[i] * (p.thermal[i] + 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+    e += p.mass[i] * (p.thermal[i] + 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * inv_a2);
   }
   return e;
 }
@@ -215,15 +223,18 @@ void MfmCounters::merge(const MfmCounters& o) {
   energy_unreturned += o.energy_unreturned;
 }
 
-double apply_exchange(Vec3& v, double& u, double m, const Vec3& dp, double dE, double eta,
-                      MfmCounters& counters, double* created) {
+double apply_exchange(Vec3& w, double& u, double m, const Vec3& dp, double dE, double eta,
+                      MfmCounters& counters, double* created, double a) {
+  // dp and dE are physical (peculiar momentum, energy); w = a v changes by a dp / m.
+  const double ia = 1 / a;
   double dke = 0, vdp = 0, v2 = 0;
   for (int d = 0; d < 3; ++d) {
     const double dv = dp[d] / m;
-    dke += (v[d] + 0.5 * dv) * dp[d];
-    vdp += v[d] * dp[d];
-    v[d] += dv;
-    v2 += v[d] * v[d];
+    const double v = w[d] * ia;
+    dke += (v + 0.5 * dv) * dp[d];
+    vdp += v * dp[d];
+    w[d] += dv * a;
+    v2 += (v + dv) * (v + dv);
   }
   const double du_conserved = (dE - dke) / m;  // m u + m v^2 / 2 changes by exactly dE
   double du = du_conserved;
@@ -302,7 +313,12 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
   const tree::PeriodicWrap wrap(box);
   const auto t1 = std::chrono::steady_clock::now();
   stats.tree_seconds = gas.seconds;
-  const double e_before = comm.ordered_sum(energy_of_gas(p));
+  // Comoving (numerics.md 7.4): physical sides, the area a^2 A_c, dw = a dp / m.
+  const Expansion& ex = sp.cosmo;
+  const double sf = ex.a, a2 = sf * sf, ia = ex.inv_a();
+  PairSettings pair_settings = s.pair;
+  pair_settings.hubble_flow = ex.hubble_a();
+  const double e_before = comm.ordered_sum(energy_of_gas(p, ia * ia));
 
   for (std::size_t i : active) {
     p.acc_hydro[i] = {0, 0, 0};
@@ -318,7 +334,7 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
   for_each_active_pair<MfmSide, FluxResult>(
       comm, gas.extents, box, p, active, sp, s.wake,
       [&](std::size_t i) {
-        MfmSide side = side_of(p, i);
+        MfmSide side = side_of(p, i, ex);
         side.rank = me;
         side.slot = have_lists ? slot_of[i] : 0;
         return side;
@@ -329,10 +345,10 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
       },
       [&](const MfmSide& a, std::size_t j, bool j_active, const Vec3& dx, double r2,
           FluxResult& res) {
-        const MfmSide b = side_of(p, j);  // gathered from the columns, no per-step table
+        const MfmSide b = side_of(p, j, ex);  // gathered from the columns, no per-step table
         const double r = std::sqrt(r2);
-        const PairFlux f =
-            pair_flux<D, Kernel, BuildSolver, BuildFaceLimiter>(a, b, dx, r, s.pair, local.pair);
+        PairFlux f = pair_flux<D, Kernel, BuildSolver, BuildFaceLimiter>(a, b, dx, r, pair_settings,
+                                                                         local.pair);
         ++res.pairs;
         res.vsig = std::max(res.vsig, f.vsig);
         if (f.failed) {
@@ -340,6 +356,8 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
           failures.push_back({a.id, p.id[j], a.pos, a.rho, a.P, b.rho, b.P});
           return -1.0;  // no exchange, no wake-up test
         }
+        for (int d = 0; d < 3; ++d) f.dp_dt[d] *= a2;  // physical rates through a^2 A_c
+        f.dE_dt *= a2;
         const time::PairWeight w = time::pair_weight(a.sched, b.sched, now);
         const double wt = w.weight2 * half_tick, wp = w.prepaid2 * half_tick;
         Vec3 dp_j, pre_j;
@@ -367,7 +385,7 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
         if (j_active) {  // rates for the prediction are kept for active particles only
           double vdp = 0;
           for (int d = 0; d < 3; ++d) {
-            p.acc_hydro[j][d] -= f.dp_dt[d] / mj;
+            p.acc_hydro[j][d] -= f.dp_dt[d] / mj * sf;
             vdp -= b.vel[d] * f.dp_dt[d];
           }
           p.dthermal_dt[j] += (-f.dE_dt - vdp) / mj;
@@ -382,8 +400,8 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
         for (int d = 0; d < 3; ++d) {
           e.dp[d] += r.dp[d];
           e.dp_prepaid[d] += r.dp_prepaid[d];
-          p.acc_hydro[i][d] += r.dp_dt[d] / m;
-          vdp += p.vel_pred[i][d] * r.dp_dt[d];
+          p.acc_hydro[i][d] += r.dp_dt[d] / m * sf;
+          vdp += p.vel_pred[i][d] * ia * r.dp_dt[d];
         }
         e.dE += r.dE;
         e.dE_prepaid += r.dE_prepaid;
@@ -392,6 +410,24 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
         stats.pairs += r.pairs;
       });
 
+  double hubble_energy = 0;  // what the Hubble cooling takes (not an error of the exchange)
+  if (ex.hubble != 0) {
+    // Hubble cooling of u (numerics.md 7.4): the fluxes of peculiar velocities miss the 3 H of
+    // the physical divergence, du/dt = -3 (gamma - 1) H u, paid like a pair of the particle
+    // with itself over its own interval (mode C, as its gravity kick). Not in dthermal_dt: the
+    // prediction cools u by the exact factor (a_old / a_new)^(3 (gamma - 1)) (drift_to), since
+    // a rate per unit physical time would miss that H changes over the drift (a first-order
+    // error of the predicted u that the midpoint rule then feeds back: 5e-3 in u by a = 1).
+    const double c = -3 * (s.pair.gamma - 1) * ex.hubble;
+    for (std::size_t i : active) {
+      const double rate = c * p.mass[i] * p.thermal_pred[i];
+      const time::StepSchedule sched = time::schedule_of(p, i);
+      const time::PairWeight w = time::pair_weight(sched, sched, now);
+      exchange[i].dE += rate * w.weight2 * half_tick;
+      hubble_energy += rate * w.weight2 * half_tick;
+      exchange[i].dE_prepaid += rate * w.prepaid2 * half_tick;
+    }
+  }
   std::vector<double> created(n_gas, 0.0);  // energy a safeguard added at each particle
   // Apply the net exchange of this sync point to every particle that took part. The prepaid
   // part is booked as momentum and total specific energy, so that the synchronised state
@@ -400,8 +436,8 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
     const Exchange& e = exchange[k];
     if (e.dE == 0 && e.dp[0] == 0 && e.dp[1] == 0 && e.dp[2] == 0 && e.dE_prepaid == 0) continue;
     const double m = p.mass[k];
-    apply_exchange(p.vel[k], p.thermal[k], m, e.dp, e.dE, eta, local, &created[k]);
-    for (int d = 0; d < 3; ++d) p.prepaid_vel[k][d] += e.dp_prepaid[d] / m;
+    apply_exchange(p.vel[k], p.thermal[k], m, e.dp, e.dE, eta, local, &created[k], sf);
+    for (int d = 0; d < 3; ++d) p.prepaid_vel[k][d] += e.dp_prepaid[d] / m * sf;
     p.prepaid_thermal[k] += e.dE_prepaid / m;
   }
 
@@ -435,7 +471,8 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
   for (int k = 0; k < kN; ++k) *dst[k] = static_cast<std::uint64_t>(g[k]);
   counters.merge(tot);
 
-  const double e_after = comm.ordered_sum(energy_of_gas(p));
+  const double e_after = comm.ordered_sum(energy_of_gas(p, ia * ia)) -
+                         (ex.hubble != 0 ? comm.ordered_sum(hubble_energy) : 0.0);
   stats.exchange_energy_error =
       e_before != 0 ? std::abs(e_after - e_before) / std::abs(e_before) : 0.0;
   stats.pairs = comm.sum(stats.pairs);

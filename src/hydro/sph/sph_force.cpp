@@ -32,7 +32,7 @@ struct Side {
   time::StepSchedule sched;
 };
 
-Side side_of(const particles::ParticleStore& p, std::size_t i, double gamma) {
+Side side_of(const particles::ParticleStore& p, std::size_t i, double gamma, double inv_a3) {
   Side s;
   s.pos = p.pos[i];
   s.vel = p.vel_pred[i];
@@ -52,7 +52,7 @@ Side side_of(const particles::ParticleStore& p, std::size_t i, double gamma) {
   s.id = p.id[i];
   s.sched = time::schedule_of(p, i);
   s.dnorm = Kernel::kNorm / std::pow(s.radius, kDim + 1);
-  s.rho_pow = std::pow(s.rho, 1 - gamma);
+  s.rho_pow = std::pow(s.rho * inv_a3, 1 - gamma);  // of the physical density (7.3)
   s.p_rho2 = s.pressure / (s.rho * s.rho);
   return s;
 }
@@ -69,8 +69,10 @@ struct SideWithGradient : Side {
 // after Rosswog (2015, MNRAS 448, 3628) and Frontiere et al. (2017, JCP 332, 160). A linear
 // velocity field, such as a homologous collapse, gives 0: no viscosity; a shock, where the
 // two sides' gradients differ, keeps most of it. Never more than w, never the other sign.
+// Comoving: the jumps of w are made physical and total, g / a + H a r (numerics.md 7.3).
 inline double reconstructed_approach(const SideWithGradient& a, const SideWithGradient& b,
-                                     const Vec3& dx, double r, double w) {
+                                     const Vec3& dx, double r, double w, double inv_a,
+                                     double hubble_a) {
   double gi = 0, gj = 0;
   for (int k = 0; k < kDim; ++k) {
     double ak = 0, bk = 0;
@@ -81,8 +83,8 @@ inline double reconstructed_approach(const SideWithGradient& a, const SideWithGr
     gi += dx[k] * ak;
     gj += dx[k] * bk;
   }
-  gi /= r;
-  gj /= r;
+  gi = gi / r * inv_a + hubble_a * r;
+  gj = gj / r * inv_a + hubble_a * r;
   const double sum = gi + gj;
   const double phi = gi * gj > 0 ? 4 * gi * gj / (sum * sum) : 0.0;
   return std::min(0.0, std::max(w, w - 0.5 * phi * sum));
@@ -95,9 +97,19 @@ struct PairRates {
   double vsig = 0;
 };
 
+// Comoving SPH (numerics.md 7.3, GADGET-2): with the store's P_c = a^3 P and comoving rho_c, H
+// and x, the pressure term is dw/dt itself. The viscosity sees the physical total pair velocity
+// w_ij / a + H a x_ij; Pi with rho_c and the comoving kernel gradient is then dw/dt too, and
+// its heating (and the conduction) per unit physical time carry 1 / a. a = 1, H = 0: unchanged.
+struct Frame {
+  double inv_a = 1;     // 1 / a
+  double hubble_a = 0;  // H a
+};
+
 // kSwitch: 0 constant alpha, 1 Balsara (1995), 2 Cullen & Dehnen (2010) alpha per particle.
 template <int kSwitch, bool kConduction, class S>
-PairRates pair_rates(const S& a, const S& b, const Vec3& dx, double r, const SphSettings& s) {
+PairRates pair_rates(const S& a, const S& b, const Vec3& dx, double r, const SphSettings& s,
+                     const Frame& fr) {
   PairRates out;
   double w, dw;
   double dWi = 0, dWj = 0;
@@ -110,7 +122,9 @@ PairRates pair_rates(const S& a, const S& b, const Vec3& dx, double r, const Sph
     dWj = b.dnorm * dw;
   }
   const double dWbar = 0.5 * (dWi + dWj);  // d W_bar / d r < 0
-  const Vec3 vij{a.vel[0] - b.vel[0], a.vel[1] - b.vel[1], a.vel[2] - b.vel[2]};
+  const Vec3 vij{(a.vel[0] - b.vel[0]) * fr.inv_a + fr.hubble_a * dx[0],
+                 (a.vel[1] - b.vel[1]) * fr.inv_a + fr.hubble_a * dx[1],
+                 (a.vel[2] - b.vel[2]) * fr.inv_a + fr.hubble_a * dx[2]};
   const double xv = dx[0] * vij[0] + dx[1] * vij[1] + dx[2] * vij[2];
   const double wij = xv < 0 ? xv / r : 0.0;  // numerics.md 3.2
   out.vsig = a.c + b.c - 3 * wij;
@@ -120,7 +134,7 @@ PairRates pair_rates(const S& a, const S& b, const Vec3& dx, double r, const Sph
     const double fb = kSwitch == 1 ? 0.5 * (a.balsara + b.balsara) : 1.0;
     double w_visc = wij, vsig_visc = out.vsig;  // the time step keeps the full signal speed
     if constexpr (std::is_same_v<S, SideWithGradient>) {
-      w_visc = reconstructed_approach(a, b, dx, r, wij);
+      w_visc = reconstructed_approach(a, b, dx, r, wij, fr.inv_a, fr.hubble_a);
       vsig_visc = a.c + b.c - 3 * w_visc;
     }
     visc = -0.5 * alpha * vsig_visc * w_visc / (0.5 * (a.rho + b.rho)) * fb;  // Pi_ij >= 0
@@ -130,7 +144,7 @@ PairRates pair_rates(const S& a, const S& b, const Vec3& dx, double r, const Sph
   const double scal = -b.mass * (fij * a.p_rho2 * dWi + fji * b.p_rho2 * dWj + visc * dWbar) / r;
   for (int d = 0; d < 3; ++d) out.acc_i[d] = scal * dx[d];
   // Viscous heating, half to each side: dA_i/dt = (gamma-1)/(2 rho_i^(gamma-1)) m_j Pi v.dW.
-  const double heat = 0.5 * visc * dWbar * xv / r;  // >= 0 per unit mass of the partner
+  const double heat = 0.5 * visc * dWbar * xv / r * fr.inv_a;  // >= 0 per unit partner mass
   const double gm1 = s.gamma - 1;
   out.dA_i = gm1 * a.rho_pow * b.mass * heat;
   out.dA_j = gm1 * b.rho_pow * a.mass * heat;
@@ -140,7 +154,8 @@ PairRates pair_rates(const S& a, const S& b, const Vec3& dx, double r, const Sph
     if (psum > 0) {
       const double vu = out.vsig * std::fabs(a.pressure - b.pressure) / psum;
       const double ui = a.pressure / (gm1 * a.rho), uj = b.pressure / (gm1 * b.rho);
-      const double k = s.alpha_cond * alpha * vu * (ui - uj) * dWbar / (0.5 * (a.rho + b.rho));
+      const double k =
+          s.alpha_cond * alpha * vu * (ui - uj) * dWbar / (0.5 * (a.rho + b.rho)) * fr.inv_a;
       out.dA_i += gm1 * a.rho_pow * b.mass * k;
       out.dA_j -= gm1 * b.rho_pow * a.mass * k;
     }
@@ -186,11 +201,12 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
     p.vsig_max[i] = 2 * p.sound_speed[i];
   }
   const double half_tick = 0.5 * sp.tick;
+  const Frame frame{sp.cosmo.inv_a(), sp.cosmo.hubble_a()};
   // Per-particle parts of the pair terms, once per evaluation instead of once per pair.
   using SideT = std::conditional_t<kReconstruct, SideWithGradient, Side>;
   std::vector<SideT> sides(n_gas);
   for (std::size_t j = 0; j < n_gas; ++j) {
-    static_cast<Side&>(sides[j]) = side_of(p, j, s.gamma);
+    static_cast<Side&>(sides[j]) = side_of(p, j, s.gamma, sp.cosmo.inv_a3());
     if constexpr (kReconstruct) sides[j].grad_v = p.grad_vel[j];
   }
   for_each_active_pair<SideT, ForceResult>(
@@ -200,7 +216,7 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
           ForceResult& res) {
         const SideT& b = sides[j];
         const double r = std::sqrt(r2);
-        const PairRates pr = pair_rates<kSwitch, kConduction>(a, b, dx, r, s);
+        const PairRates pr = pair_rates<kSwitch, kConduction>(a, b, dx, r, s, frame);
         const time::PairWeight w = time::pair_weight(a.sched, b.sched, sp.now);
         const double wt = w.weight2 * half_tick, wp = w.prepaid2 * half_tick;
         const double mratio = a.mass / b.mass;
@@ -275,43 +291,48 @@ SphSettings read_sph_settings(const params::ParameterSet& p) {
   return s;
 }
 
-void init_entropy(particles::ParticleStore& p, const std::vector<std::size_t>& gas, double gamma) {
+void init_entropy(particles::ParticleStore& p, const std::vector<std::size_t>& gas, double gamma,
+                  const Expansion& e) {
   const IdealGas eos{gamma};
+  const double ia3 = e.inv_a3();
   for (std::size_t i : gas) {
-    p.thermal[i] = eos.entropy_from_u(p.rho[i], p.u[i]);
+    p.thermal[i] = eos.entropy_from_u(p.rho[i] * ia3, p.u[i]);
     p.thermal_pred[i] = p.thermal[i];
   }
-  update_pressure(p, gas, gamma);
+  update_pressure(p, gas, gamma, e);
 }
 
-void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>& gas,
-                     double gamma) {
+void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>& gas, double gamma,
+                     const Expansion& e) {
   const IdealGas eos{gamma};
+  const double a3 = e.a * e.a * e.a, ia3 = e.inv_a3(), ia2 = e.inv_a() * e.inv_a();
   for (std::size_t i : gas) {
-    p.pressure[i] = eos.pressure_from_entropy(p.rho[i], p.thermal_pred[i]);
+    p.pressure[i] = a3 * eos.pressure_from_entropy(p.rho[i] * ia3, p.thermal_pred[i]);
     p.sound_speed[i] = eos.sound_speed(p.rho[i], p.pressure[i]);
     // Balsara (1995) switch with the regulariser 1e-4 c/H (numerics.md 3.2).
-    const double div = std::fabs(p.div_v[i]);
+    const double div = std::fabs(p.div_v[i] * ia2 + 3 * e.hubble);
     const Vec3& w = p.curl_v[i];
-    const double curl = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-    p.balsara[i] = div / (div + curl + 1e-4 * p.sound_speed[i] / p.hsml[i]);
+    const double curl = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) * ia2;
+    p.balsara[i] = div / (div + curl + 1e-4 * p.sound_speed[i] / (p.hsml[i] * e.a));
   }
 }
 
 void update_viscosity_alpha(particles::ParticleStore& p, const std::vector<std::size_t>& active,
-                            const std::vector<double>& dt, const SphSettings& s) {
+                            const std::vector<double>& dt, const SphSettings& s,
+                            const Expansion& e) {
+  const double ia2 = e.inv_a() * e.inv_a(), h3 = 3 * e.hubble;
   for (std::size_t k = 0; k < active.size(); ++k) {
     const std::size_t i = active[k];
-    const double div = p.div_v[i];
-    const double H = p.hsml[i];
+    const double div = p.div_v[i] * ia2 + h3;  // physical (numerics.md 7.3)
+    const double H = p.hsml[i] * e.a;
     // Shock indicator with the CD10 limiter xi (numerics.md 3.3 step 2). The shear term
     // tr(S S^T) needs the full velocity-gradient matrix, which the SPH density loop does not
     // estimate; |curl v|^2, its rotational counterpart, stands in for it (as in Balsara 1995).
     const double q = 2 * std::pow(1 - p.shock_r[i], 4) * div;
     const Vec3& w = p.curl_v[i];
-    const double curl2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+    const double curl2 = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) * ia2 * ia2;
     const double xi = q * q + curl2 > 0 ? q * q / (q * q + curl2) : 0.0;
-    const double ddiv_dt = dt[k] > 0 ? (div - p.div_v_prev[i]) / dt[k] : 0.0;
+    const double ddiv_dt = dt[k] > 0 ? (div - (p.div_v_prev[i] * ia2 + h3)) / dt[k] : 0.0;
     const double A = div < 0 ? xi * std::max(-ddiv_dt, 0.0) : 0.0;
     // v_sig,i = max_j [ (c_i + c_j)/2 - min(0, v_ij . x_ij) ], about half the pair signal speed.
     const double vsig = std::max(0.5 * p.vsig_max[i], p.sound_speed[i]);

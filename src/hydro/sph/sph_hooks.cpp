@@ -14,8 +14,9 @@ std::string SphScheme::description() const {
   return std::string(config::kHydroName);
 }
 
-void SphScheme::init_gas(particles::ParticleStore& p, const std::vector<std::size_t>& gas) const {
-  init_entropy(p, gas, settings_.gamma);
+void SphScheme::init_gas(particles::ParticleStore& p, const std::vector<std::size_t>& gas,
+                         const Expansion& e) const {
+  init_entropy(p, gas, settings_.gamma, e);
   for (std::size_t i : gas)
     p.alpha[i] = settings_.viscosity_switch == 2 ? settings_.alpha_min : settings_.alpha_visc;
 }
@@ -25,12 +26,12 @@ LoopTimes SphScheme::after_density(const mpi::Communicator&, const Box&,
                                    const std::vector<std::size_t>& active, const SyncPoint& sp,
                                    bool first_call) const {
   if (first_call) return {};
-  update_pressure(p, active, settings_.gamma);
+  update_pressure(p, active, settings_.gamma, sp.cosmo);
   if (settings_.viscosity_switch == 2) {
     std::vector<double> dt(active.size());
     for (std::size_t k = 0; k < active.size(); ++k)
       dt[k] = (sp.now - p.ti_begin[active[k]]) * sp.tick;
-    update_viscosity_alpha(p, active, dt, settings_);
+    update_viscosity_alpha(p, active, dt, settings_, sp.cosmo);
   }
   return {};
 }

@@ -41,14 +41,16 @@ class MfmScheme {
     opts.mfm_neighbour_control = settings_.neighbour_control;
   }
   /// u is the thermal variable itself.
-  void init_gas(particles::ParticleStore& p, const std::vector<std::size_t>& gas) const {
+  void init_gas(particles::ParticleStore& p, const std::vector<std::size_t>& gas,
+                const Expansion&) const {
     for (std::size_t i : gas) p.thermal[i] = p.thermal_pred[i] = p.u[i];
   }
   /// Pressure and the gradient loop (which also records the flux loop's neighbour lists).
   LoopTimes after_density(const mpi::Communicator& comm, const Box& box,
                           particles::ParticleStore& p, const std::vector<std::size_t>& active,
                           const SyncPoint& sp, bool first_call);
-  /// GIZMO CFL: dt = C dx / (v_sig / 2), dx = V^(1/D) (numerics.md 5.1).
+  /// GIZMO CFL: dt = C dx / (v_sig / 2), dx = V^(1/D) (numerics.md 5.1; comoving dx: the run
+  /// multiplies by a).
   CflStep cfl_step(const particles::ParticleStore& p, std::size_t i) const {
     if (!(p.vsig_max[i] > 0)) return {};
     const double dx = std::pow(p.mass[i] / p.rho[i], 1.0 / kDim);
@@ -62,23 +64,31 @@ class MfmScheme {
   /// t_sync), not with the pair-prepaid velocity: a particle whose neighbours sit in other
   /// bins has prepaid half-impulses over unequal intervals, which cancel in the sum of the
   /// forces but not in the velocity, and drifting with it broke second order across bins
-  /// (sound-wave test; numerics.md 5.4 "the particle velocity used for drifting").
-  Vec3 drift_velocity(const particles::ParticleStore& p, std::size_t i, double dt) const {
+  /// (sound-wave test; numerics.md 5.4 "the particle velocity used for drifting"). dt_hydro
+  /// and dt_grav: what the drift interval's kick factors are (dt, or comoving int dt and K_g).
+  /// TreePM: plus the long-range kick paid beyond now (pm_ahead its factor), which the
+  /// synchronised velocity excludes and every other drift velocity holds (numerics.md 6.3).
+  Vec3 drift_velocity(const particles::ParticleStore& p, std::size_t i, double dt_hydro,
+                      double dt_grav, double pm_ahead) const {
     Vec3 v;
     for (int d = 0; d < 3; ++d)
-      v[d] = p.vel_pred[i][d] + 0.5 * (p.acc_hydro[i][d] + p.acc_grav[i][d]) * dt;
+      v[d] = p.vel_pred[i][d] + 0.5 * (p.acc_hydro[i][d] * dt_hydro + p.acc_grav[i][d] * dt_grav);
+    if (p.with_pm)
+      for (int d = 0; d < 3; ++d) v[d] += p.acc_pm[i][d] * pm_ahead;
     return v;
   }
   /// Synchronised u of a particle closing its step. MFM books the prepaid part as total
   /// specific energy: u = e - e_prepaid - v_sync^2/2 with e = u_mid + v_mid^2/2, so the
   /// synchronised state holds exactly what was paid (vel_pred is already synchronised).
-  void synchronise(particles::ParticleStore& p, std::size_t i) const {
+  /// Comoving: the kinetic energies are peculiar, (w / a)^2 / 2, at scale factor a.
+  void synchronise(particles::ParticleStore& p, std::size_t i, double a) const {
     double v2 = 0, w2 = 0;
     for (int d = 0; d < 3; ++d) {
       v2 += p.vel[i][d] * p.vel[i][d];
       w2 += p.vel_pred[i][d] * p.vel_pred[i][d];
     }
-    p.thermal_pred[i] = p.thermal[i] + 0.5 * v2 - p.prepaid_thermal[i] - 0.5 * w2;
+    const double ia2 = 1 / (a * a);
+    p.thermal_pred[i] = p.thermal[i] + 0.5 * v2 * ia2 - p.prepaid_thermal[i] - 0.5 * w2 * ia2;
     p.u[i] = p.thermal_pred[i];
   }
   /// After a gravity kick of particle i (velocity and prepaid velocity were v_old and
@@ -90,9 +100,10 @@ class MfmScheme {
   /// 2.7e-4). So u changes only by that cross term, the hydro share of the combined kick; with no
   /// hydro impulse prepaid (a gas at rest in a uniform field) gravity leaves u unchanged. The
   /// prepaid total energy takes the kinetic change of the drift velocity minus that of the
-  /// synchronised one, so synchronise() gives back the same u.
+  /// synchronised one, so synchronise() gives back the same u. Comoving: kinetic energies
+  /// of w / a at scale factor a.
   void gravity_kick(particles::ParticleStore& p, std::size_t i, const Vec3& v_old,
-                    const Vec3& prepaid_old) const {
+                    const Vec3& prepaid_old, double a) const {
     double dv2 = 0, dw2 = 0, cross = 0;
     for (int d = 0; d < 3; ++d) {
       const double w_old = v_old[d] - prepaid_old[d];
@@ -101,8 +112,9 @@ class MfmScheme {
       dw2 += (w_new - w_old) * (w_new + w_old);
       cross += (p.vel[i][d] - v_old[d]) * prepaid_old[d];
     }
-    p.thermal[i] -= cross;
-    p.prepaid_thermal[i] += 0.5 * (dv2 - dw2) - cross;
+    const double ia2 = 1 / (a * a);
+    p.thermal[i] -= cross * ia2;
+    p.prepaid_thermal[i] += (0.5 * (dv2 - dw2) - cross) * ia2;
   }
   /// The safeguard counters of the step, if a serious one fired (never silent).
   void report_step(long long step) { report(false, step); }

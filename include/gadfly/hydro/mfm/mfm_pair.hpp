@@ -68,13 +68,16 @@ struct PairSettings {
   double eps_big = 0.5;  ///< |S*| / min(c) below which the face is a candidate
   double eps_small = 1e-3;
   bool gizmo_vacuum_check = true;
+  /// Comoving runs: H a, so that the signal speed sees the total relative velocity, peculiar +
+  /// H a x_ij (numerics.md 7.4); 0 otherwise. The sides' states are physical and peculiar.
+  double hubble_flow = 0;
 };
 
 /// Rates of side i; side j gets -dp_dt, -dE_dt.
 struct PairFlux {
   Vec3 dp_dt{0, 0, 0};
   double dE_dt = 0;
-  double vsig = 0;      ///< c_i + c_j - min(0, v_ij . x_ij / r) (numerics.md 4.10)
+  double vsig = 0;      ///< c_i + c_j - min(0, v_ij . x_ij / r) (numerics.md 4.10; v total)
   bool failed = false;  ///< the Riemann chain failed: the caller aborts with a dump
   riemann::StarState star{0, 0, false, 0};
 };
@@ -120,7 +123,7 @@ PairFlux pair_flux(const MfmSide& a, const MfmSide& b, const Vec3& dx, double r,
   }
   const Vec3 vji{b.vel[0] - a.vel[0], b.vel[1] - a.vel[1], b.vel[2] - a.vel[2]};
   const double xv = xji[0] * vji[0] + xji[1] * vji[1] + xji[2] * vji[2];  // = x_ij . v_ij
-  out.vsig = a.c + b.c - std::min(0.0, xv / r);
+  out.vsig = a.c + b.c - std::min(0.0, xv / r + s.hubble_flow * r);
   const Face face =
       face_area<D>(xji, r, a.V, b.V, W_i, W_j, dW_i, dW_j, a.B, b.B, a.n_cond, b.n_cond);
   if (face.sph_like) ++count.sph_faces;

@@ -91,8 +91,10 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
 /// is used instead (dual energy), and u never drops below half its old value (GIZMO floor).
 /// Returns the change of u; *created (if given) receives the energy the safeguards added,
 /// m (du - du_conserved), which compute_fluxes takes back from the neighbours.
+/// Comoving runs (numerics.md 7.4): v is the canonical w = a v_pec, dp and dE are physical, so
+/// the kinetic terms use w / a and w changes by a dp / m.
 /// Exposed for the conservation unit tests.
 double apply_exchange(Vec3& v, double& u, double m, const Vec3& dp, double dE, double eta,
-                      MfmCounters& counters, double* created = nullptr);
+                      MfmCounters& counters, double* created = nullptr, double a = 1);
 
 }  // namespace gadfly::hydro::mfm

@@ -41,15 +41,21 @@ struct ForceStats {
 };
 
 /// Entropic function, pressure and sound speed of the listed particles from u (first step).
-void init_entropy(particles::ParticleStore& p, const std::vector<std::size_t>& gas, double gamma);
-/// Pressure and sound speed from the current entropic function and density.
-void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>& gas,
-                     double gamma);
+/// Comoving (numerics.md 7.3): A = P / rho^gamma of the physical density rho_c / a^3.
+void init_entropy(particles::ParticleStore& p, const std::vector<std::size_t>& gas, double gamma,
+                  const Expansion& e = {});
+/// Pressure and sound speed from the current entropic function and density, and the Balsara
+/// switch. Comoving: the store's P_c = a^3 P (pair_loop.hpp), the switch of the physical flow,
+/// div v = div_x w / a^2 + 3 H and curl v = curl_x w / a^2 (numerics.md 7.3).
+void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>& gas, double gamma,
+                     const Expansion& e = {});
 
 /// Cullen & Dehnen (2010) update of the viscosity alpha of the active particles after the
 /// density loop (numerics.md 3.3); dt[k] is the length of the step that ends now for active[k].
+/// Comoving: the physical divergence and curl, and the physical H (numerics.md 7.3).
 void update_viscosity_alpha(particles::ParticleStore& p, const std::vector<std::size_t>& active,
-                            const std::vector<double>& dt, const SphSettings& s);
+                            const std::vector<double>& dt, const SphSettings& s,
+                            const Expansion& e = {});
 
 /// The force loop at tick now (collective): accelerations, entropy rates, signal speeds, the
 /// pairwise impulses on velocities and entropic functions, and the wake-up flags of inactive

@@ -38,13 +38,15 @@ class SphScheme {
     opts.velocity_gradient = settings_.reconstruct_viscosity;  // for the viscosity's v_ij
   }
   /// Entropic function from the ICs' u, the first viscosity alpha.
-  void init_gas(particles::ParticleStore& p, const std::vector<std::size_t>& gas) const;
+  void init_gas(particles::ParticleStore& p, const std::vector<std::size_t>& gas,
+                const Expansion& e) const;
   /// Pressure, Balsara switch and the Cullen & Dehnen alpha after the density loop (on the
   /// first call init_gas() has set them).
   LoopTimes after_density(const mpi::Communicator& comm, const Box& box,
                           particles::ParticleStore& p, const std::vector<std::size_t>& active,
                           const SyncPoint& sp, bool first_call) const;
-  /// GADGET-2 CFL on the kernel support: dt = C H / max_j v_sig,ij (numerics.md 3.5).
+  /// GADGET-2 CFL on the kernel support: dt = C H / max_j v_sig,ij (numerics.md 3.5; comoving
+  /// H: the run multiplies by a).
   CflStep cfl_step(const particles::ParticleStore& p, std::size_t i) const {
     if (!(p.vsig_max[i] > 0)) return {};
     return {courant_fac_ * p.hsml[i] / p.vsig_max[i], "CFL (CourantFac H / v_sig)"};
@@ -54,16 +56,19 @@ class SphScheme {
                            particles::ParticleStore& p, const std::vector<std::size_t>& active,
                            const SyncPoint& sp) const;
   /// SPH drifts with the (pair-prepaid) drift velocity.
-  Vec3 drift_velocity(const particles::ParticleStore& p, std::size_t i, double) const {
+  Vec3 drift_velocity(const particles::ParticleStore& p, std::size_t i, double, double,
+                      double) const {
     return p.vel[i];
   }
-  /// Synchronised entropic function and u of a particle closing its step.
-  void synchronise(particles::ParticleStore& p, std::size_t i) const {
+  /// Synchronised entropic function and u of a particle closing its step (u from the physical
+  /// density rho_c / a^3: A is invariant under expansion, numerics.md 7.3).
+  void synchronise(particles::ParticleStore& p, std::size_t i, double a) const {
     p.thermal_pred[i] = p.thermal[i] - p.prepaid_thermal[i];
-    p.u[i] = eos_.u_of<kThermal>(p.rho[i], p.thermal_pred[i]);
+    p.u[i] = eos_.u_of<kThermal>(p.rho[i] / (a * a * a), p.thermal_pred[i]);
   }
   /// A gravity kick changes only the velocity (entropy formulation, numerics.md 6.4).
-  void gravity_kick(particles::ParticleStore&, std::size_t, const Vec3&, const Vec3&) const {}
+  void gravity_kick(particles::ParticleStore&, std::size_t, const Vec3&, const Vec3&,
+                    double) const {}
   /// SPH has no per-step counters.
   void report_step(long long) {}
   /// Nor run totals.
