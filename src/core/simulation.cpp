@@ -229,8 +229,18 @@ void Simulation::write_snapshot() {
   spec.parameters = parameter_attributes(params_);
   spec.config = io::build_config_attributes();
   if (params_.get_bool("OutputPotential")) spec.optional_fields.push_back("Potential");
-  if (params_.get_bool("OutputAcceleration")) spec.optional_fields.push_back("Acceleration");
+  const bool with_acc = params_.get_bool("OutputAcceleration");
+  if (with_acc) spec.optional_fields.push_back("Acceleration");
+  // TreePM: the snapshot's Acceleration is short + long range (GADGET-4); acc_grav holds the
+  // short range alone, so it is summed for the write and restored exactly afterwards.
+  std::vector<Vec3> short_range;
+  if (with_acc && particles_.with_pm) {
+    short_range = particles_.acc_grav;
+    for (std::size_t i = 0; i < particles_.size(); ++i)
+      for (int d = 0; d < 3; ++d) particles_.acc_grav[i][d] += particles_.acc_pm[i][d];
+  }
   io::write_snapshot(comm_, spec, particles_);
+  if (!short_range.empty()) particles_.acc_grav = std::move(short_range);
   log::info("SNAPSHOT: wrote " + io::snapshot_path(spec, 0) + " at time " +
             std::to_string(spec.time));
   ++snapshot_number_;

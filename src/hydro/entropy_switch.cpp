@@ -26,7 +26,9 @@ double EntropySwitch::apply(particles::ParticleStore& p, std::size_t i, double u
   const double rho_old = p.rho_sync[i], rho = p.rho[i] / (a * a * a);
   double u = u_new;
   if (rho_old > 0 && rho > 0) {  // not at the first closing (no step behind it)
-    const Vec3& g = p.acc_grav[i];
+    Vec3 g = p.acc_grav[i];      // TreePM: the short range, plus the long range of the PM step
+    if (p.with_pm)
+      for (int d = 0; d < 3; ++d) g[d] += p.acc_pm[i][d];
     const double dx = std::pow(p.mass[i] / rho, 1.0 / kDim);  // physical
     const double e_pot = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) / (a * a) * dx;
     if (kCoefficient * e_pot > std::max(0.5 * u_old, u_new)) {

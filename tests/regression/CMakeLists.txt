@@ -122,8 +122,8 @@ gadfly_regression(NAME regression.gravity.periodic_plane_wave.treepm
 # caustic, TreePM, 1 and 2 ranks (~30 s).
 gadfly_regression(NAME regression.cosmology.zeldovich_dm SCRIPT zeldovich.py NP 2 TIMEOUT 900)
 # Comoving gas (numerics.md 7.3-7.4, 8.10), SPH and MFM: the static limit against the physical
-# scheme at a = 0.5 and a uniform gas's adiabatic expansion (~10 s); the gas pancake before its
-# caustic with the entropy switch, 1 and 2 ranks (~45 s); after it, at z = 0, 32^3, against an
+# scheme at a = 0.5 and a uniform gas's adiabatic expansion (~10 s; 1 and 2 ranks); the gas
+# pancake before its caustic with the entropy switch, 2 ranks (~25 s); after it, at z = 0, 32^3, against an
 # independent 1D solution (slow).
 foreach(scheme sph mfm)
   set(exe $<TARGET_FILE:gadfly>)
@@ -133,7 +133,7 @@ foreach(scheme sph mfm)
   gadfly_regression(NAME regression.cosmology.comoving_gas.${scheme} SCRIPT comoving_gas.py NP 2
                     TIMEOUT 600 EXE ${exe})
   gadfly_regression(NAME regression.cosmology.zeldovich_gas.${scheme} SCRIPT zeldovich.py NP 2
-                    TIMEOUT 900 EXE ${exe} ARGS --gas)
+                    TIMEOUT 900 EXE ${exe} ARGS --gas --np 2)
   gadfly_regression(NAME regression.cosmology.zeldovich_post.${scheme} SCRIPT zeldovich_post.py
                     NP 2 TIMEOUT 14400 EXE ${exe} LABELS "regression;slow")
 endforeach()

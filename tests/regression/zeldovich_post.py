@@ -109,7 +109,7 @@ def main() -> None:
         r = runner.run_ok(n, [param], d, log=os.path.join(d, "gadfly.log"), timeout=14000)
         steps = sum(1 for ln in r.stdout.splitlines() if ln.startswith("Step "))
         c.figure(f"np{n}: {steps} steps to z = 0")
-        a, x, rho, u = load(os.path.join(d, "output", "snapshot_001.hdf5"))
+        a, x, rho, u = load(os.path.join(d, "output", "snapshot_000.hdf5"))
         c.check(abs(a - 1) < 1e-12, f"np{n}: the last snapshot at a = {a}")
         c.check(bool(np.all(np.isfinite(u)) and np.all(np.isfinite(x))), f"np{n}: no NaN")
         z = 1 / a - 1
