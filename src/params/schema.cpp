@@ -365,8 +365,9 @@ std::vector<KeySpec> build_schema() {
                "by default as in GIZMO): where 0.01 |g| dx exceeds max(u_old / 2, u_new) when a "
                "gas particle closes its step, u follows the adiabat u_old (rho / "
                "rho_old)^(gamma - 1) over the step instead of the energy equation; for cold, "
-               "gravity-dominated flows. Not conservative: the energy it changes is counted and "
-               "logged (ENTROPY SWITCH lines)"),
+               "gravity-dominated flows, and cosmological gas (the Zel'dovich pancake needs it). "
+               "Not conservative: the energy it changes is counted and logged (ENTROPY SWITCH "
+               "lines)"),
       flag("MfmNeighbourControl", S::Hydro)
           .def(0)
           .restart_ok()
