@@ -2,7 +2,10 @@
 # (labels unit, mpi). Regression and format tests are registered in their own folders.
 set(GADFLY_MPIEXEC ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG})
 # Open MPI refuses to run as root and to oversubscribe 2 cores with 3 ranks without these flags.
-set(GADFLY_MPIEXEC_FLAGS --oversubscribe --allow-run-as-root)
+# --bind-to none: Open MPI binds the ranks of a job that fits the slots to cores counted from
+# core 0, so two 1-rank tests run by ctest -j2 shared core 0 at half speed each (measured: 50 %
+# CPU each) while the other core idled; unbound, the kernel spreads them.
+set(GADFLY_MPIEXEC_FLAGS --oversubscribe --allow-run-as-root --bind-to none)
 set(GADFLY_MPI_ENV "OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 # For the Python drivers of the regression suites (gadfly_regression() in
 # regression/CMakeLists.txt): the launcher and its flags as one word list each, and the folder

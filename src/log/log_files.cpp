@@ -43,10 +43,12 @@ void LogFiles::flush_if_due() {
 void LogFiles::info(const StepInfo& s) {
   if (!root_) return;
   char buf[256];
+  // GADGET: the redshift 1/a - 1 in comoving runs, 0 otherwise.
   std::snprintf(buf, sizeof buf,
-                "Sync-Point %lld, Time: %.10g, Redshift: 0, Systemstep: %.6e, "
+                "Sync-Point %lld, Time: %.10g, Redshift: %.10g, Systemstep: %.6e, "
                 "Nsync-all: %lld, Nsync-hyd: %lld\n",
-                s.step, s.time, s.dt, s.active, s.active_gas);
+                s.step, s.time, s.comoving ? 1.0 / s.time - 1.0 : 0.0, s.dt, s.active,
+                s.active_gas);
   info_ << buf;
   flush_if_due();
 }
