@@ -328,6 +328,7 @@ void Simulation::hold_frozen() {
 void Simulation::finish_step() {
   log::ScopedTimer t(timers_, kTimeline);
   const double a = scale_factor();
+  double sync_floor[2] = {0, 0};  // comoving MFM guard below: events, energy added
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     if (!is_active(i)) continue;
     // The synchronised state: everything paid so far minus what was paid beyond now.
@@ -338,6 +339,15 @@ void Simulation::finish_step() {
       scheme_.synchronise(particles_, i, a);
       if (entropy_switch_.on())
         set_synchronised_u(i, entropy_switch_.apply(particles_, i, u_old, particles_.u[i], a));
+      // Comoving: MFM books a prepaid impulse's kinetic energy with the peculiar velocity of the
+      // a it was paid at, and takes it back at the a of the synchronisation; in cold gas whose
+      // kinetic energy dwarfs u that mismatch (2 d ln a v . dv) can exceed u. GIZMO's rule
+      // holds u at no less than half its value at the step's start; counted and logged.
+      if (cosmo_ && particles_.u[i] < 0.5 * u_old) {
+        sync_floor[0] += 1;
+        sync_floor[1] += particles_.mass[i] * (0.5 * u_old - particles_.u[i]);
+        set_synchronised_u(i, 0.5 * u_old);
+      }
     }
     if (particles_.with_pm) {  // less the long-range kick paid beyond now (kick())
       const double ahead = gravity_kick_factor(ti_current_, pm_ti_paid_);
@@ -348,6 +358,13 @@ void Simulation::finish_step() {
     particles_.ti_begin[i] = ti_current_;
     particles_.ti_end[i] = particles_.ti_end_new[i];
     particles_.ti_wake[i] = -1;
+  }
+  if (cosmo_ && particles_.n_gas() > 0) {
+    comm_.allreduce(sync_floor, 2, mpi::Op::Sum);
+    if (sync_floor[0] > 0)
+      log::info("SYNC FLOOR: " + std::to_string(static_cast<long long>(sync_floor[0])) +
+                " particle(s) held at half their u of the step's start, energy added " +
+                log::format_g(sync_floor[1], 10));
   }
   if (settings_.u_floor > 0) apply_energy_floor();
 }
