@@ -123,8 +123,9 @@ gadfly_regression(NAME regression.gravity.periodic_plane_wave.treepm
 gadfly_regression(NAME regression.cosmology.zeldovich_dm SCRIPT zeldovich.py NP 2 TIMEOUT 900)
 # Comoving gas (numerics.md 7.3-7.4, 8.10), SPH and MFM: the static limit against the physical
 # scheme at a = 0.5 and a uniform gas's adiabatic expansion (~10 s; 1 and 2 ranks); the gas
-# pancake before its caustic with the entropy switch, 2 ranks (~25 s); after it, at z = 0, 32^3, against an
-# independent 1D solution (slow).
+# pancake before its caustic with the entropy switch, 2 ranks (~25 s); an LCDM box of gas and
+# dark matter to z = 4 (2 x 16^3, Layzer-Irvine, adiabatic gas, P_gas / P_dm; ~40 s); the pancake
+# after its caustic, at z = 0, 32^3, against an independent 1D solution (slow).
 foreach(scheme sph mfm)
   set(exe $<TARGET_FILE:gadfly>)
   if(scheme STREQUAL "mfm")
@@ -134,6 +135,8 @@ foreach(scheme sph mfm)
                     TIMEOUT 600 EXE ${exe})
   gadfly_regression(NAME regression.cosmology.zeldovich_gas.${scheme} SCRIPT zeldovich.py NP 2
                     TIMEOUT 900 EXE ${exe} ARGS --gas --np 2)
+  gadfly_regression(NAME regression.cosmology.lcdm_gas.${scheme} SCRIPT lcdm_gas.py NP 2
+                    TIMEOUT 1500 EXE ${exe} ARGS --np 2)
   gadfly_regression(NAME regression.cosmology.zeldovich_post.${scheme} SCRIPT zeldovich_post.py
                     NP 2 TIMEOUT 14400 EXE ${exe} LABELS "regression;slow")
 endforeach()
