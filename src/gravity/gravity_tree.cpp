@@ -154,10 +154,10 @@ void Tree::make_groups(const std::vector<std::size_t>& targets, const std::vecto
 void Tree::evaluate(const Query& q, const InteractionList& L, Result& res) const {
   Sums n, p;
   if (s_.pm_split > 0) {
-    n = s_.quadrupole ? treepm_node_terms<true>(L, q.pos, s_.box, s_.pm_split)
-                      : treepm_node_terms<false>(L, q.pos, s_.box, s_.pm_split);
+    n = s_.quadrupole ? treepm_node_terms<true>(L, q.pos, s_.box, short_range_)
+                      : treepm_node_terms<false>(L, q.pos, s_.box, short_range_);
     p = periodic_particle_terms(L, q.pos, q.h, q.xi, q.mass, q.id, s_.box,
-                                ShortRange{s_.pm_split});
+                                ShortRange{&short_range_});
   } else if (s_.ewald) {
     const EwaldImages im{*s_.ewald};
     n = s_.quadrupole ? periodic_node_terms<true>(L, q.pos, s_.box, im)

@@ -211,22 +211,65 @@ struct EwaldImages {
 /// r_s^3) (del^2 g, the Gaussian): g' = -A / r^2, g'' = 2 A / r^3 + B.
 struct ShortRangeKernel {
   double g, A, B;
-  ShortRangeKernel(double r, double r_s) {
+  /// The factors from libm's erfc and exp (the table's reference).
+  static ShortRangeKernel exact(double r, double r_s) {
     const double u = 0.5 * r / r_s, e = std::exp(-u * u);
     const double c = std::erfc(u);
-    g = c / r;
-    A = c + 2.0 * u / std::sqrt(M_PI) * e;
-    B = e / (2.0 * std::sqrt(M_PI) * r_s * r_s * r_s);
+    return {c / r, c + 2.0 * u / std::sqrt(M_PI) * e,
+            e / (2.0 * std::sqrt(M_PI) * r_s * r_s * r_s)};
   }
+};
+
+/// erfc(u), A(u) and exp(-u^2) tabulated in u = r / 2 r_s and interpolated linearly, as GADGET
+/// tabulates its short-range factors: libm's erfc and exp took half of a TreePM walk. With
+/// kIntervals intervals on [0, kUMax] the interpolation error is below du^2 / 8 max |f''| =
+/// 5e-7 (absolute; A is 1 at r = 0 and 0.017 at the default cut, 4.5 r_s); beyond kUMax
+/// (erfc(6) = 2e-17) every factor is 0.
+class ShortRangeTable {
+ public:
+  static constexpr int kIntervals = 4096;
+  static constexpr double kUMax = 6.0;
+
+  ShortRangeTable() = default;
+  explicit ShortRangeTable(double r_s)
+      : r_s_(r_s),
+        u_per_r_(0.5 / r_s * (kIntervals / kUMax)),
+        b_norm_(1.0 / (2.0 * std::sqrt(M_PI) * r_s * r_s * r_s)) {
+    t_.resize(kIntervals + 2);
+    for (int k = 0; k <= kIntervals + 1; ++k) {
+      const double u = kUMax * k / kIntervals, e = std::exp(-u * u), c = std::erfc(u);
+      t_[static_cast<std::size_t>(k)] = {c, c + 2.0 * u / std::sqrt(M_PI) * e, e};
+    }
+  }
+  double r_s() const { return r_s_; }
+
+  /// The kernel's factors at distance r > 0.
+  ShortRangeKernel at(double r) const {
+    const double x = r * u_per_r_;
+    if (!(x < kIntervals)) return {0.0, 0.0, 0.0};
+    const auto k = static_cast<std::size_t>(x);
+    const double f = x - static_cast<double>(k);
+    const Entry& a = t_[k];
+    const Entry& b = t_[k + 1];
+    const double c = a.erfc + f * (b.erfc - a.erfc);
+    return {c / r, a.A + f * (b.A - a.A), b_norm_ * (a.e + f * (b.e - a.e))};
+  }
+
+ private:
+  struct Entry {
+    double erfc, A, e;
+  };
+  std::vector<Entry> t_;
+  double r_s_ = 0, u_per_r_ = 0, b_norm_ = 0;
 };
 
 /// Particles' images in TreePM: the softened Newtonian force times A, the potential times
 /// erfc(u) (the kernel's factors at the pair distance, as GADGET does inside the softening).
 struct ShortRange {
-  double r_s;
+  const ShortRangeTable* table;
   void add(const double* /*d*/, double r, double /*m*/, double /*second*/, double g[3], double p,
            Sums& s) const {
-    const ShortRangeKernel k(r, r_s);
+    const ShortRangeKernel k = table->at(r);
     s.ax += k.A * g[0];
     s.ay += k.A * g[1];
     s.az += k.A * g[2];
@@ -241,16 +284,17 @@ struct ShortRange {
 /// node_terms; the erfc kernel is not harmonic, so its second moment I acts (GADGET-2 scaled
 /// the Newtonian multipoles by A instead, which left 1e-2 errors at r ~ r_s).
 template <bool kQuadrupole>
-Sums treepm_node_terms(const InteractionList& L, const Vec3& x0, double box, double r_s) {
+Sums treepm_node_terms(const InteractionList& L, const Vec3& x0, double box,
+                       const ShortRangeTable& table) {
   Sums s;
-  const double half = 0.5 * box, inv_rs2 = 1.0 / (r_s * r_s);
+  const double r_s = table.r_s(), half = 0.5 * box, inv_rs2 = 1.0 / (r_s * r_s);
   for (std::size_t k = 0; k < L.nm.size(); ++k) {
     const double d[3] = {tree::wrap_component(x0[0] - L.nx[k], box, half),
                          tree::wrap_component(x0[1] - L.ny[k], box, half),
                          tree::wrap_component(x0[2] - L.nz[k], box, half)};
     const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     const double r = std::sqrt(r2), rinv = 1.0 / r, rinv2 = rinv * rinv;
-    const ShortRangeKernel kn(r, r_s);
+    const ShortRangeKernel kn = table.at(r);
     const double m = L.nm[k];
     // Monopole: a = G M g' d / r = -G M A d / r^3.
     double radial = -m * kn.A * rinv2 * rinv;  // times d: the d / r terms over r

@@ -209,6 +209,7 @@ class Tree {
   Tree(const mpi::Communicator& comm, const particles::ParticleStore& p,
        const std::vector<double>& h_soft, const std::vector<double>* xi, const TreeSettings& s)
       : comm_(comm), s_(s) {
+    update_short_range();
     build_cube(p);
     sort_local(p, h_soft, xi);
     refine_top();
@@ -227,6 +228,7 @@ class Tree {
     const int leaf_size = s_.leaf_size;
     s_ = s;
     s_.leaf_size = leaf_size;
+    update_short_range();
   }
 
   /// Walk for the group of query q into list L: home (the query's own rank) or remote; with
@@ -310,6 +312,12 @@ class Tree {
 
   void walk_local(const Group& g, std::int32_t root, InteractionList& L) const;
 
+  /// TreePM: the short-range table of the current split scale.
+  void update_short_range() {
+    if (s_.pm_split > 0 && short_range_.r_s() != s_.pm_split)
+      short_range_ = ShortRangeTable(s_.pm_split);
+  }
+
   const mpi::Communicator& comm_;
   TreeSettings s_;
   Cube cube_;
@@ -319,6 +327,7 @@ class Tree {
   std::vector<TopNode> top_;
   std::vector<LocalNode> nodes_;
   mutable std::vector<int> stack_;  // the top walk's stack, reused by every query
+  ShortRangeTable short_range_;     // TreePM's erfc and exp factors (pm_split > 0)
 };
 
 }  // namespace gadfly::gravity::detail

@@ -7,9 +7,12 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <random>
 
 #include "gadfly/gravity/gravity_tree.hpp"
 #include "gadfly/gravity/pm.hpp"
+// The short-range table is private to src/gravity/; its test reads the header directly.
+#include "../../src/gravity/interactions.hpp"
 #include "gravity_test_support.hpp"
 
 namespace {
@@ -168,3 +171,28 @@ TEST(TreePm, ForcesDoNotDependOnHowParticlesAreSplit) {
 }
 
 }  // namespace
+
+// The tabulated short-range factors against libm's erfc and exp (interactions.hpp): linear
+// interpolation on 4096 intervals of u in [0, 6] is good to du^2 / 8 max |f''| = 5e-7; asserted
+// 1e-6 (absolute for erfc and A, which are 1 at r = 0; B in units of its value at r = 0).
+TEST(TreePm, ShortRangeTableMatchesErfcAndExp) {
+  const double r_s = 0.37;
+  const gadfly::gravity::detail::ShortRangeTable table(r_s);
+  const double b0 = gadfly::gravity::detail::ShortRangeKernel::exact(1e-12, r_s).B;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(1e-6, 1.0);
+  double worst = 0;
+  for (int k = 0; k < 100000; ++k) {
+    const double r = 12.0 * r_s * u(rng);  // u = r / 2 r_s up to 6
+    const auto t = table.at(r);
+    const auto e = gadfly::gravity::detail::ShortRangeKernel::exact(r, r_s);
+    worst =
+        std::max({worst, std::abs(t.g - e.g) * r, std::abs(t.A - e.A), std::abs(t.B - e.B) / b0});
+  }
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(worst, 0.0);  // a table, not the functions themselves
+  const auto beyond = table.at(12.5 * r_s);
+  EXPECT_EQ(beyond.A, 0.0);
+  EXPECT_EQ(beyond.g, 0.0);
+  EXPECT_EQ(beyond.B, 0.0);
+}
