@@ -223,8 +223,8 @@ struct ShortRangeKernel {
 /// erfc(u), A(u) and exp(-u^2) tabulated in u = r / 2 r_s and interpolated linearly, as GADGET
 /// tabulates its short-range factors: libm's erfc and exp took half of a TreePM walk. With
 /// kIntervals intervals on [0, kUMax] the interpolation error is below du^2 / 8 max |f''| =
-/// 5e-7 (absolute; A is 1 at r = 0 and 0.017 at the default cut, 4.5 r_s); beyond kUMax
-/// (erfc(6) = 2e-17) every factor is 0.
+/// 5e-7 of the Newtonian pair force and potential (A is 1 at r = 0, 1.9e-5 at the default cut
+/// RCUT 7); beyond kUMax (erfc(6) = 2e-17, r = 12 r_s) every factor is 0.
 class ShortRangeTable {
  public:
   static constexpr int kIntervals = 4096;
