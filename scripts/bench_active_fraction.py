@@ -4,7 +4,7 @@
 Reads the per-step phase times of cpu.txt and the active counts of info.txt (``Nsync-all``) of
 one or more finished runs, groups the steps by their active fraction f, and prints per group the
 median milliseconds per step, of each phase, and per active particle; then the least-squares
-fit t = t0 + t1 N_active over all steps (t0: the per-step cost that does not scale with the
+fit t = t0 + t1 N_active over all steps, in relative residuals (t0: the per-step cost that does not scale with the
 active set, as a fraction of a full step and as the equivalent active fraction t0 / (t1 N)).
 Medians, because a step that writes statistics (TimeBetStatistics: the potential of every
 particle) or a snapshot costs a full force computation more; ``--include-output`` keeps them.
@@ -78,8 +78,11 @@ def analyse(run: dict, include_output: bool) -> tuple:
                      1e3 * float(np.median(total[sel])),
                      {p: 1e3 * float(np.median(v[sel])) for p, v in run["phase"].items()},
                      1e6 * float(np.median(total[sel] / run["active"][sel]))))
-    A = np.vstack([np.ones(keep.sum()), run["active"][keep]]).T
-    (t0, t1), *_ = np.linalg.lstsq(A, total[keep], rcond=None)
+    # Relative residuals (weights 1 / t): the small steps, a thousand times cheaper than the
+    # full ones, weigh as much as they do.
+    w = 1.0 / total[keep]
+    A = np.vstack([np.ones(keep.sum()), run["active"][keep]]).T * w[:, None]
+    (t0, t1), *_ = np.linalg.lstsq(A, total[keep] * w, rcond=None)
     full = float(np.median(total[keep & (run["active"] == run["n"])])) if np.any(
         keep & (run["active"] == run["n"])) else t0 + t1 * run["n"]
     return rows, (t0, t1, full), f[keep], total[keep]
