@@ -110,16 +110,16 @@ message(STATUS "  Python3:     ${Python3_EXECUTABLE}")
 # ---------------------------------------------------------------------------
 # Generated configuration header
 # ---------------------------------------------------------------------------
+# The git commit: written at every build (cmake/git_hash.cmake, only when it changed), so that
+# a binary reports the commit it was built from, not that of its last configure.
 find_package(Git QUIET)
-set(GADFLY_GIT_HASH "unknown")
-if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
-                  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE _hash
-                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _rc)
-  if(_rc EQUAL 0)
-    set(GADFLY_GIT_HASH "${_hash}")
-  endif()
-endif()
+set(GADFLY_GIT_HASH_HEADER ${CMAKE_BINARY_DIR}/generated/gadfly/git_hash.hpp)
+set(GADFLY_GIT_HASH_COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+    -DGIT_EXECUTABLE=${GIT_EXECUTABLE} -DOUT=${GADFLY_GIT_HASH_HEADER}
+    -P ${CMAKE_SOURCE_DIR}/cmake/git_hash.cmake)
+execute_process(COMMAND ${GADFLY_GIT_HASH_COMMAND})
+add_custom_target(gadfly_git_hash COMMAND ${GADFLY_GIT_HASH_COMMAND}
+                  BYPRODUCTS ${GADFLY_GIT_HASH_HEADER} VERBATIM)
 if(GADFLY_DOUBLE)
   set(GADFLY_DOUBLE_CXX true)
 else()
@@ -160,12 +160,14 @@ endif()
 file(GLOB_RECURSE GADFLY_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 list(FILTER GADFLY_LIB_SOURCES EXCLUDE REGEX "/src/app/")
 add_library(gadfly_lib STATIC ${GADFLY_LIB_SOURCES})
+add_dependencies(gadfly_lib gadfly_git_hash)
 target_link_libraries(gadfly_lib PUBLIC gadfly_options MPI::MPI_CXX hdf5::hdf5 GSL::gsl
                       Eigen3::Eigen ${FFTW3_MPI_LIBRARY} PkgConfig::FFTW3)
 target_compile_definitions(gadfly_lib PUBLIC ${HDF5_DEFINITIONS})
 
 file(GLOB GADFLY_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/app/*.cpp)
 add_executable(gadfly ${GADFLY_APP_SOURCES})
+add_dependencies(gadfly gadfly_git_hash)
 target_link_libraries(gadfly PRIVATE gadfly_lib)
 
 if(GADFLY_BUILD_TESTS)

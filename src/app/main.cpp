@@ -9,6 +9,7 @@
 
 #include "gadfly/app/command_line.hpp"
 #include "gadfly/build_config.hpp"
+#include "gadfly/git_hash.hpp"
 #include "gadfly/base/config_info.hpp"
 #include "gadfly/base/error.hpp"
 #include "gadfly/core/simulation.hpp"

@@ -1,6 +1,7 @@
 #include "gadfly/base/config_info.hpp"
 
 #include "gadfly/build_config.hpp"
+#include "gadfly/git_hash.hpp"
 
 namespace gadfly {
 

@@ -12,6 +12,7 @@
 #include "gadfly/base/config_info.hpp"
 #include "gadfly/base/error.hpp"
 #include "gadfly/build_config.hpp"
+#include "gadfly/git_hash.hpp"
 #include "gadfly/io/hdf5_helpers.hpp"
 #include "gadfly/particles/field_registry.hpp"
 
