@@ -30,7 +30,6 @@ PmMesh::PmMesh(const mpi::Communicator& comm, const Vec3& lo, double side, int g
 
 void PmMesh::compute(const mpi::Communicator& comm, const particles::ParticleStore& p, double G,
                      std::vector<Vec3>& acc, std::vector<double>& pot) {
-  (void)comm;
   const int n = fft_.n();
   const double cell = side_ / n, inv_cell = 1.0 / cell;
   auto at = [n](int x, int y, int z) { return (std::size_t(x) * n + y) * n + z; };
@@ -90,6 +89,14 @@ void PmMesh::compute(const mpi::Communicator& comm, const particles::ParticleSto
   acc.assign(p.size(), {0, 0, 0});
   pot.assign(p.size(), 0.0);
   const double self = G / (std::sqrt(M_PI) * r_s_);
+  // The Ewald sum's mean-density term, pi / alpha^2 per unit mass and volume with alpha =
+  // 1 / 2 r_s (Hernquist, Bouchet & Suto 1991, ApJS 75, 231, eq. 2.13): the short-range sum has
+  // no neutralising background, so its share 4 pi G rho_bar r_s^2 is added here. A constant: no
+  // force, but the potential is then Ewald's (and tree + Ewald's) at any PMGRID.
+  double local_mass = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) local_mass += p.mass[i];
+  const double background =
+      4 * M_PI * G * r_s_ * r_s_ * comm.ordered_sum(local_mass) / (side_ * side_ * side_);
   for (std::size_t i = 0; i < p.size(); ++i) {
     Cic c[3];
     weights(p.pos[i], c);
@@ -102,7 +109,7 @@ void PmMesh::compute(const mpi::Communicator& comm, const particles::ParticleSto
           for (int k = 0; k < 3; ++k) acc[i][k] -= w * grad(x, y, z, k);
           pot[i] += w * mesh[at(x, y, z)];
         }
-    pot[i] += self * p.mass[i];
+    pot[i] += self * p.mass[i] + background;
   }
 }
 

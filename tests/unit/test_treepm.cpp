@@ -158,6 +158,32 @@ TEST(TreePm, ClusteredSetMatchesTheEwaldSum) {
   EXPECT_LT(median, 1e-3);
 }
 
+// The potential: Ewald's, background term included (pm.cpp). Without it TreePM's potential
+// sits 4 pi G rho_bar r_s^2 below Ewald's at every particle (0.11 and 0.028 at PMGRID 32 and 64,
+// ASMTH 3, G = M = L = 1); the per-particle errors (of the force's order, ~1e-4 of max |phi| =
+// 204) average out over the 100 test particles, so the mean difference measures the constant:
+// asserted below a tenth of the term (measured: see the printed figures).
+TEST(TreePm, PotentialIsEwalds) {
+  const auto set = clustered_cube(2000, 12);
+  const auto ref = ewald_direct(Communicator(), set, 20);
+  for (const auto& [grid, asmth] : {std::pair{32, 3.0}, std::pair{64, 3.0}}) {
+    const auto f = treepm_forces(Communicator(), set, 1, grid, Opening::Relative, asmth);
+    double mean = 0, worst = 0, scale = 0;
+    for (const auto& [id, x] : ref) {
+      mean += (f.at(id).pot - x.pot) / double(ref.size());
+      worst = std::max(worst, std::abs(f.at(id).pot - x.pot));
+      scale = std::max(scale, std::abs(x.pot));
+    }
+    const double r_s = asmth / grid, term = 4 * M_PI * r_s * r_s;
+    std::printf(
+        "TreePM clustered, PMGRID %d, ASMTH %g: potential off Ewald's by %.2e on average "
+        "(%.2e of the background term), %.2e of max |phi| at most\n",
+        grid, asmth, mean, mean / term, worst / scale);
+    EXPECT_LT(std::abs(mean), 0.1 * term) << "PMGRID " << grid;
+    EXPECT_LT(worst, 1e-3 * scale) << "PMGRID " << grid;
+  }
+}
+
 TEST(TreePm, ForcesDoNotDependOnHowParticlesAreSplit) {
   const Communicator comm;
   const auto set = clustered_cube(3000, 13);
