@@ -124,7 +124,7 @@ gadfly_regression(NAME regression.cosmology.zeldovich_dm SCRIPT zeldovich.py NP 
 # Comoving gas (numerics.md 7.3-7.4, 8.10), SPH and MFM: the static limit against the physical
 # scheme at a = 0.5 and a uniform gas's adiabatic expansion (~10 s; 1 and 2 ranks); the gas
 # pancake before its caustic with the entropy switch, 2 ranks (~25 s); an LCDM box of gas and
-# dark matter to z = 4 (2 x 16^3, Layzer-Irvine, adiabatic gas, P_gas / P_dm; ~40 s); the pancake
+# dark matter to z = 4 (2 x 16^3, Layzer-Irvine, adiabatic gas, P_gas / P_dm; ~15 s); the pancake
 # after its caustic, at z = 0, 32^3, against an independent 1D solution (slow).
 foreach(scheme sph mfm)
   set(exe $<TARGET_FILE:gadfly>)
