@@ -138,10 +138,7 @@ def main() -> int:
               f"active particle; a full step {1e3 * full:.1f} ms; t0 = {t0 / full:.2e} of it "
               f"(the cost of f = {t0 / (t1 * run['n']):.2e} active)")
     if args.plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from gadfly_py.plot import plt, save_figure
 
         fig, ax = plt.subplots(figsize=(6, 4.5))
         for label, f, t, t0, t1, full, n in fits:
@@ -154,8 +151,7 @@ def main() -> int:
         ax.set_ylabel("wall time per step / full step")
         ax.legend(fontsize=8)
         fig.tight_layout()
-        fig.savefig(args.plot, dpi=120)
-        print(f"plot: {args.plot}")
+        print(f"plot: {save_figure(fig, args.plot)}")
     return 0
 
 

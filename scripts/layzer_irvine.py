@@ -42,10 +42,7 @@ def main() -> int:
           f", largest |R| / (a |W_s|) after a = 2 a0: "
           f"{np.max(np.abs(b['R'] / np.where(b['aW'] > 0, b['aW'], np.inf))[b['a'] >= 2 * b['a'][0]]):.3e}")
     if args.plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from gadfly_py.plot import plt, save_figure
 
         fig, ax = plt.subplots(2, 1, figsize=(6, 6), sharex=True)
         ax[0].loglog(b["a"], b["a"] * b["K"], label="a K")
@@ -60,7 +57,7 @@ def main() -> int:
         ax[1].set_xlabel("a")
         ax[1].set_ylabel("R / (a |W_s|)")
         fig.tight_layout()
-        fig.savefig(args.plot, dpi=120)
+        save_figure(fig, args.plot)
     return 0
 
 

@@ -17,8 +17,14 @@ import sys
 import h5py
 import numpy as np
 
-K_B, M_P = 1.380649e-16, 1.67262192e-24  # erg/K, g
-MU_NEUTRAL, MU_IONISED = 4.0 / (1 + 3 * 0.76), 4.0 / (3 + 5 * 0.76)
+import gadfly_py.cosmology  # noqa: F401  (puts ics/ on sys.path for gadfly_ics)
+from gadfly_ics.cosmo import K_BOLTZMANN_CGS as K_B
+from gadfly_ics.cosmo import PROTON_MASS_CGS as M_P
+from gadfly_ics.cosmo import mean_molecular_weight
+from gadfly_py.plot import plt, save_figure
+
+# The ICs' primordial gas (GADGET-4): neutral below 1e4 K, fully ionised above.
+MU_NEUTRAL, MU_IONISED = mean_molecular_weight(0.0), mean_molecular_weight(1e5)
 
 
 def temperature(u_internal: np.ndarray, velocity_unit_cm_s: float, gamma: float) -> np.ndarray:
@@ -44,11 +50,6 @@ def main() -> int:
     ap.add_argument("--cells", type=int, default=128, help="projection cells per side")
     ap.add_argument("--gamma", type=float, default=5.0 / 3.0)
     args = ap.parse_args()
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     with h5py.File(args.snapshot, "r") as f:
         h = f["Header"].attrs
         box, z = float(h["BoxSize"]), float(h["Redshift"])
@@ -79,8 +80,7 @@ def main() -> int:
         ax.set_ylabel("log10 T / K")
         ax.set_title("gas")
     fig.tight_layout()
-    fig.savefig(args.output, dpi=110)
-    print(f"wrote {args.output}")
+    print(f"wrote {save_figure(fig, args.output)}")
     return 0
 
 
