@@ -125,7 +125,7 @@ std::uint64_t Decomposition::redistribute(const mpi::Communicator& comm,
   }
 
   // Move and reorder one column at a time, so at most one column is in flight.
-  store.for_each_column([&](auto& column) {
+  store.for_each_column([&](const char*, auto& column) {
     using Column = std::decay_t<decltype(column)>;
     const Column recv = plan.exchange(column);
     Column out(n_comb);
@@ -135,7 +135,7 @@ std::uint64_t Decomposition::redistribute(const mpi::Communicator& comm,
     }
     column.swap(out);
   });
-  store.for_each_gas_column([&](auto& column) {
+  store.for_each_gas_column([&](const char*, auto& column) {
     using Column = std::decay_t<decltype(column)>;
     std::vector<std::size_t> counts;
     const Column recv = plan.exchange_prefix(column, n_gas, counts);

@@ -6,8 +6,8 @@ namespace gadfly::particles {
 
 void ParticleStore::resize(std::size_t n, std::size_t n_gas) {
   if (n_gas > n) throw std::logic_error("ParticleStore::resize: more gas than particles");
-  for_each_column([n](auto& c) { c.resize(n); });
-  for_each_gas_column([n_gas](auto& c) { c.resize(n_gas); });
+  for_each_column([n](const char*, auto& c) { c.resize(n); });
+  for_each_gas_column([n_gas](const char*, auto& c) { c.resize(n_gas); });
 }
 
 std::array<std::uint64_t, kNumTypes> ParticleStore::count_by_type() const {
@@ -28,8 +28,8 @@ void ParticleStore::permute(const std::vector<std::size_t>& order) {
     for (std::size_t k = 0; k < n; ++k) out[k] = column[order[k]];
     column.swap(out);
   };
-  for_each_column([&](auto& c) { apply(c, order.size()); });
-  for_each_gas_column([&](auto& c) { apply(c, ng); });
+  for_each_column([&](const char*, auto& c) { apply(c, order.size()); });
+  for_each_gas_column([&](const char*, auto& c) { apply(c, ng); });
 }
 
 }  // namespace gadfly::particles

@@ -89,65 +89,67 @@ class ParticleStore {
   /// Local count of particles of each type.
   std::array<std::uint64_t, kNumTypes> count_by_type() const;
 
-  /// Call f(column) for every all-particle column (each a std::vector<T>&).
+  /// Call f(name, column) for every all-particle column (a std::vector<T>&, named as the member):
+  /// resize, permute, the exchange and the restart files iterate here, so a column listed here
+  /// is moved and saved everywhere (tests/unit/test_restart.cpp checks that none is missing).
   template <class F>
   void for_each_column(F&& f) {
-    f(pos);
-    f(vel);
-    f(mass);
-    f(id);
-    f(type);
-    f(key);
-    f(cost);
-    f(time_bin);
-    f(ti_begin);
-    f(ti_end);
-    f(ti_wake);
-    f(ti_end_new);
-    f(vel_pred);
-    f(prepaid_vel);
-    f(acc_grav);
-    f(potential);
+    f("pos", pos);
+    f("vel", vel);
+    f("mass", mass);
+    f("id", id);
+    f("type", type);
+    f("key", key);
+    f("cost", cost);
+    f("time_bin", time_bin);
+    f("ti_begin", ti_begin);
+    f("ti_end", ti_end);
+    f("ti_wake", ti_wake);
+    f("ti_end_new", ti_end_new);
+    f("vel_pred", vel_pred);
+    f("prepaid_vel", prepaid_vel);
+    f("acc_grav", acc_grav);
+    f("potential", potential);
     if (with_pm) {
-      f(acc_pm);
-      f(potential_pm);
+      f("acc_pm", acc_pm);
+      f("potential_pm", potential_pm);
     }
   }
-  /// Call f(column) for every gas-only column.
+  /// Call f(name, column) for every gas-only column (as for_each_column).
   template <class F>
   void for_each_gas_column(F&& f) {
-    f(u);
-    f(hsml);
-    f(rho);
-    f(omega);
-    f(div_v);
-    f(curl_v);
-    f(num_ngb);
-    f(drho_dh);
-    f(vsig_max);
-    f(min_ngb_bin);
-    f(thermal_pred);
-    f(pressure);
-    f(sound_speed);
-    f(acc_hydro);
-    f(dthermal_dt);
-    f(wake_flag);
-    f(prepaid_thermal);
-    f(thermal);
-    f(balsara);
-    f(alpha);
-    f(div_v_prev);
-    f(shock_r);
-    f(grav_xi);
-    if (with_rho_sync) f(rho_sync);
+    f("u", u);
+    f("hsml", hsml);
+    f("rho", rho);
+    f("omega", omega);
+    f("div_v", div_v);
+    f("curl_v", curl_v);
+    f("num_ngb", num_ngb);
+    f("drho_dh", drho_dh);
+    f("vsig_max", vsig_max);
+    f("min_ngb_bin", min_ngb_bin);
+    f("thermal_pred", thermal_pred);
+    f("pressure", pressure);
+    f("sound_speed", sound_speed);
+    f("acc_hydro", acc_hydro);
+    f("dthermal_dt", dthermal_dt);
+    f("wake_flag", wake_flag);
+    f("prepaid_thermal", prepaid_thermal);
+    f("thermal", thermal);
+    f("balsara", balsara);
+    f("alpha", alpha);
+    f("div_v_prev", div_v_prev);
+    f("shock_r", shock_r);
+    f("grav_xi", grav_xi);
+    if (with_rho_sync) f("rho_sync", rho_sync);
     if constexpr (config::kHydro == config::HydroKind::MFM) {
-      f(gradmat);
-      f(n_cond);
-      f(fce);
-      f(grad_rho);
-      f(grad_p);
+      f("gradmat", gradmat);
+      f("n_cond", n_cond);
+      f("fce", fce);
+      f("grad_rho", grad_rho);
+      f("grad_p", grad_p);
     }
-    if (config::kHydro == config::HydroKind::MFM || with_velocity_gradient) f(grad_vel);
+    if (config::kHydro == config::HydroKind::MFM || with_velocity_gradient) f("grad_vel", grad_vel);
   }
 
   /// Reorder: new particle k is old particle order[k]. The order must keep gas first, i.e.

@@ -1,0 +1,171 @@
+// The particle part of restart files: every named column of the store, one file per rank.
+#include "gadfly/io/restart_file.hpp"
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <type_traits>
+
+#include "gadfly/base/config_info.hpp"
+#include "gadfly/base/error.hpp"
+#include "gadfly/io/hdf5_helpers.hpp"
+#include "gadfly/io/snapshot_writer.hpp"
+
+namespace gadfly::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// The HDF5 element types and components of a column's element type T.
+template <class T>
+struct ColumnElement {
+  using Scalar = T;
+  static constexpr int components = 1;
+};
+template <class S, std::size_t N>
+struct ColumnElement<std::array<S, N>> {
+  using Scalar = typename ColumnElement<S>::Scalar;
+  static constexpr int components = int(N) * ColumnElement<S>::components;
+};
+
+template <class S>
+hid_t native_of() {
+  if constexpr (std::is_same_v<S, double>) return H5T_NATIVE_DOUBLE;
+  if constexpr (std::is_same_v<S, float>) return H5T_NATIVE_FLOAT;
+  if constexpr (std::is_same_v<S, std::uint64_t>) return H5T_NATIVE_UINT64;
+  if constexpr (std::is_same_v<S, std::int64_t>) return H5T_NATIVE_INT64;
+  if constexpr (std::is_same_v<S, std::int8_t>) return H5T_NATIVE_INT8;
+}
+/// Little-endian file types: the files read the same on any machine (HDF5 converts).
+template <class S>
+hid_t file_of() {
+  if constexpr (std::is_same_v<S, double>) return H5T_IEEE_F64LE;
+  if constexpr (std::is_same_v<S, float>) return H5T_IEEE_F32LE;
+  if constexpr (std::is_same_v<S, std::uint64_t>) return H5T_STD_U64LE;
+  if constexpr (std::is_same_v<S, std::int64_t>) return H5T_STD_I64LE;
+  if constexpr (std::is_same_v<S, std::int8_t>) return H5T_STD_I8LE;
+}
+
+/// The build configuration as one line, compared on reading.
+std::string configuration_line() {
+  std::string s;
+  for (const auto& [name, value] : build_configuration())
+    if (name != "GADFLY_GIT_HASH") s += name + "=" + value + " ";
+  return s;
+}
+
+std::string column_sets(const particles::ParticleStore& p) {
+  return std::string("with_pm=") + (p.with_pm ? "1" : "0") +
+         " with_rho_sync=" + (p.with_rho_sync ? "1" : "0") +
+         " with_velocity_gradient=" + (p.with_velocity_gradient ? "1" : "0");
+}
+
+template <class Column>
+void write_column(hid_t group, const char* name, const Column& column) {
+  using E = ColumnElement<typename Column::value_type>;
+  static_assert(sizeof(typename Column::value_type) == E::components * sizeof(typename E::Scalar),
+                "a column element must be a packed array of one scalar type");
+  h5::H5Handle d =
+      h5::create_dataset(group, name, file_of<typename E::Scalar>(), column.size(), E::components);
+  if (!column.empty())
+    h5::write_rows(d.get(), native_of<typename E::Scalar>(), column.data(), 0, column.size(),
+                   E::components);
+}
+
+template <class Column>
+void read_column(hid_t group, const char* name, Column& column, std::size_t rows,
+                 const std::string& where) {
+  using E = ColumnElement<typename Column::value_type>;
+  using S = typename E::Scalar;
+  if (!h5::has_object(group, name))
+    throw InputError(where + ": column '" + name + "' is missing (written by another version?)");
+  h5::H5Handle d = h5::open_dataset(group, name);
+  const h5::ObjectShape shape = h5::dataset_shape(d.get());
+  const bool floating = std::is_floating_point_v<S>;
+  const std::vector<hsize_t> dims = E::components == 1
+                                        ? std::vector<hsize_t>{rows}
+                                        : std::vector<hsize_t>{rows, hsize_t(E::components)};
+  if (shape.dims != dims || shape.type_size != sizeof(S) ||
+      (shape.type_class == H5T_FLOAT) != floating ||
+      (!floating && shape.is_signed != std::is_signed_v<S>))
+    throw InputError(where + ": column '" + name + "' has another shape or element type than " +
+                     std::to_string(rows) + " x " + std::to_string(E::components) + " of " +
+                     std::to_string(sizeof(S)) + "-byte " + (floating ? "floats" : "integers"));
+  column.resize(rows);
+  if (rows > 0) h5::read_rows(d.get(), native_of<S>(), column.data(), 0, rows, E::components);
+}
+
+}  // namespace
+
+void write_restart_particles(const std::string& path, particles::ParticleStore& p,
+                             const RestartOrigin& origin) {
+  const fs::path final_path(path);
+  const std::string tmp =
+      (final_path.parent_path() / ("." + final_path.filename().string() + ".tmp")).string();
+  try {
+    h5::H5Handle file = h5::create_file(tmp);
+    h5::write_attribute(file.get(), "FormatVersion", kRestartFormatVersion);
+    h5::write_attribute_string(file.get(), "BuildConfiguration", configuration_line());
+    h5::write_attribute_string(file.get(), "ColumnSets", column_sets(p));
+    h5::write_attribute(file.get(), "Rank", origin.rank);
+    h5::write_attribute(file.get(), "NumRanks", origin.num_ranks);
+    h5::write_attribute(file.get(), "NumPart", static_cast<long long>(p.size()));
+    h5::write_attribute(file.get(), "NumGas", static_cast<long long>(p.n_gas()));
+    {
+      h5::H5Handle all = h5::create_group(file.get(), "Particles");
+      p.for_each_column([&](const char* name, auto& c) { write_column(all.get(), name, c); });
+      h5::H5Handle gas = h5::create_group(file.get(), "Gas");
+      p.for_each_gas_column([&](const char* name, auto& c) { write_column(gas.get(), name, c); });
+    }
+    h5::write_attribute(file.get(), "Complete", 1);  // the last write: the file is whole
+    h5::close_file(file, tmp);
+  } catch (const h5::H5Error& e) {
+    std::remove(tmp.c_str());
+    throw OutputError("restart file '" + path + "': " + e.what());
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw OutputError("cannot rename '" + tmp + "' to '" + path + "'");
+}
+
+RestartOrigin read_restart_particles(const std::string& path, particles::ParticleStore& p) {
+  const std::string where = "restart file '" + path + "'";
+  if (!fs::exists(path)) throw InputError(where + " does not exist");
+  if (!h5::is_hdf5_file(path)) throw InputError(where + " is not an HDF5 file");
+  try {
+    h5::H5Handle file = h5::open_file(path, false);
+    if (!h5::has_attribute(file.get(), "Complete"))
+      throw InputError(where + " is incomplete (its writer stopped before the end)");
+    const long long version = h5::read_attribute_int64(file.get(), "FormatVersion").at(0);
+    if (version != kRestartFormatVersion)
+      throw InputError(where + ": format version " + std::to_string(version) + ", expected " +
+                       std::to_string(kRestartFormatVersion));
+    const std::string config = h5::read_attribute_string(file.get(), "BuildConfiguration");
+    if (config != configuration_line())
+      throw InputError(where + " belongs to another build configuration: '" + config +
+                       "', this build is '" + configuration_line() + "'");
+    const std::string sets = h5::read_attribute_string(file.get(), "ColumnSets");
+    if (sets != column_sets(p))
+      throw InputError(where + " holds the column sets '" + sets + "', this run needs '" +
+                       column_sets(p) + "' (other parameters?)");
+    const long long n = h5::read_attribute_int64(file.get(), "NumPart").at(0);
+    const long long n_gas = h5::read_attribute_int64(file.get(), "NumGas").at(0);
+    if (n < 0 || n_gas < 0 || n_gas > n)
+      throw InputError(where + ": NumPart " + std::to_string(n) + " and NumGas " +
+                       std::to_string(n_gas) + " are inconsistent");
+    RestartOrigin origin;
+    origin.rank = int(h5::read_attribute_int64(file.get(), "Rank").at(0));
+    origin.num_ranks = int(h5::read_attribute_int64(file.get(), "NumRanks").at(0));
+    h5::H5Handle all = h5::open_group(file.get(), "Particles");
+    p.for_each_column(
+        [&](const char* name, auto& c) { read_column(all.get(), name, c, std::size_t(n), where); });
+    h5::H5Handle gas = h5::open_group(file.get(), "Gas");
+    p.for_each_gas_column([&](const char* name, auto& c) {
+      read_column(gas.get(), name, c, std::size_t(n_gas), where);
+    });
+    return origin;
+  } catch (const h5::H5Error& e) {
+    throw InputError(where + ": " + e.what());
+  }
+}
+
+}  // namespace gadfly::io
