@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <type_traits>
+#include <utility>
 
 #include "gadfly/base/config_info.hpp"
 #include "gadfly/base/error.hpp"
@@ -28,22 +29,15 @@ struct ColumnElement<std::array<S, N>> {
   static constexpr int components = int(N) * ColumnElement<S>::components;
 };
 
+/// The native (memory) and little-endian file types of scalar S: the files read the same on
+/// any machine (HDF5 converts).
 template <class S>
-hid_t native_of() {
-  if constexpr (std::is_same_v<S, double>) return H5T_NATIVE_DOUBLE;
-  if constexpr (std::is_same_v<S, float>) return H5T_NATIVE_FLOAT;
-  if constexpr (std::is_same_v<S, std::uint64_t>) return H5T_NATIVE_UINT64;
-  if constexpr (std::is_same_v<S, std::int64_t>) return H5T_NATIVE_INT64;
-  if constexpr (std::is_same_v<S, std::int8_t>) return H5T_NATIVE_INT8;
-}
-/// Little-endian file types: the files read the same on any machine (HDF5 converts).
-template <class S>
-hid_t file_of() {
-  if constexpr (std::is_same_v<S, double>) return H5T_IEEE_F64LE;
-  if constexpr (std::is_same_v<S, float>) return H5T_IEEE_F32LE;
-  if constexpr (std::is_same_v<S, std::uint64_t>) return H5T_STD_U64LE;
-  if constexpr (std::is_same_v<S, std::int64_t>) return H5T_STD_I64LE;
-  if constexpr (std::is_same_v<S, std::int8_t>) return H5T_STD_I8LE;
+std::pair<hid_t, hid_t> hdf5_types() {
+  if constexpr (std::is_same_v<S, double>) return {H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE};
+  if constexpr (std::is_same_v<S, float>) return {H5T_NATIVE_FLOAT, H5T_IEEE_F32LE};
+  if constexpr (std::is_same_v<S, std::uint64_t>) return {H5T_NATIVE_UINT64, H5T_STD_U64LE};
+  if constexpr (std::is_same_v<S, std::int64_t>) return {H5T_NATIVE_INT64, H5T_STD_I64LE};
+  if constexpr (std::is_same_v<S, std::int8_t>) return {H5T_NATIVE_INT8, H5T_STD_I8LE};
 }
 
 /// The build configuration as one line, compared on reading.
@@ -65,11 +59,10 @@ void write_column(hid_t group, const char* name, const Column& column) {
   using E = ColumnElement<typename Column::value_type>;
   static_assert(sizeof(typename Column::value_type) == E::components * sizeof(typename E::Scalar),
                 "a column element must be a packed array of one scalar type");
-  h5::H5Handle d =
-      h5::create_dataset(group, name, file_of<typename E::Scalar>(), column.size(), E::components);
+  const auto [native, file] = hdf5_types<typename E::Scalar>();
+  h5::H5Handle d = h5::create_dataset(group, name, file, column.size(), E::components);
   if (!column.empty())
-    h5::write_rows(d.get(), native_of<typename E::Scalar>(), column.data(), 0, column.size(),
-                   E::components);
+    h5::write_rows(d.get(), native, column.data(), 0, column.size(), E::components);
 }
 
 template <class Column>
@@ -92,7 +85,8 @@ void read_column(hid_t group, const char* name, Column& column, std::size_t rows
                      std::to_string(rows) + " x " + std::to_string(E::components) + " of " +
                      std::to_string(sizeof(S)) + "-byte " + (floating ? "floats" : "integers"));
   column.resize(rows);
-  if (rows > 0) h5::read_rows(d.get(), native_of<S>(), column.data(), 0, rows, E::components);
+  if (rows > 0)
+    h5::read_rows(d.get(), hdf5_types<S>().first, column.data(), 0, rows, E::components);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "expect_contains.hpp"
 #include "gadfly/base/error.hpp"
 #include "gadfly/io/hdf5_helpers.hpp"
 #include "gadfly/io/ic_reader.hpp"
@@ -26,9 +27,6 @@ using gadfly::io::h5::H5Handle;
 using gadfly::mpi::Communicator;
 using gadfly::particles::ParticleStore;
 using Counts = std::array<std::uint64_t, 6>;
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "message: " << (text)
 
 namespace ic_test {
 

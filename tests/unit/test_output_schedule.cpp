@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include "expect_contains.hpp"
 #include "gadfly/base/error.hpp"
 #include "gadfly/io/output_schedule.hpp"
 #include "gadfly/mpi/communicator.hpp"
@@ -14,9 +15,6 @@ using gadfly::InputError;
 using gadfly::io::OutputSchedule;
 
 // Substring check with the whole message on failure (GoogleMock is not available).
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "message: " << (text)
-
 namespace {
 
 // Each rank writes its own list file, so ranks never share a path.

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "expect_contains.hpp"
 #include "gadfly/base/error.hpp"
 #include "gadfly/io/restart_file.hpp"
 #include "gadfly/io/snapshot_writer.hpp"
@@ -25,9 +26,6 @@ using gadfly::io::RestartOrigin;
 using gadfly::io::write_restart_particles;
 using gadfly::mpi::Communicator;
 using gadfly::particles::ParticleStore;
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "message: " << (text)
 
 namespace {
 

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "expect_contains.hpp"
 #include "gadfly/base/error.hpp"
 #include "gadfly/io/hdf5_helpers.hpp"
 #include "gadfly/io/ic_reader.hpp"
@@ -27,9 +28,6 @@ using gadfly::io::h5::H5Handle;
 using gadfly::mpi::Communicator;
 using gadfly::particles::FieldInfo;
 using gadfly::particles::ParticleStore;
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "message: " << (text)
 
 namespace {
 
