@@ -22,7 +22,8 @@ option (its example: 2.0); ``--asmth`` gives gadfly the same.  Per run it prints
 GADGET-4 must be built with PERIODIC, SELFGRAVITY, PMGRID=<--pmgrid>, ASMTH=<--asmth>,
 NTYPES=6 and NSOFTCLASSES=1 (docs/benchmarks.md gives two Config.sh).  A benchmark, never a
 test: times depend on the machine and its load (``load``: the 1-minute load average after the
-run).  ``--reuse`` takes a finished run's figures from its result.json in ``--workdir``.
+run).  ``--reuse`` takes a finished run's figures from its result.json in ``--workdir``;
+``--plot FILE`` draws every run's P(k) / P_ref(k).
 
     python3 scripts/bench_cosmo.py [--n 32] [--box 50] [--z-start 63] [--ranks 2]
         [--workdir DIR [--reuse]] [--gadget4 [LABEL=]/path/Gadget4 ...]
@@ -213,6 +214,7 @@ def main() -> int:
     ap.add_argument("--case", nargs="+", action="append", default=[], metavar="LABEL KEY=VALUE",
                     help="an extra gadfly run with these parameters (repeatable)")
     ap.add_argument("--workdir", default=None)
+    ap.add_argument("--plot", default=None, help="write P / P_ref against k for every run here")
     ap.add_argument("--reuse", action="store_true",
                     help="take a run's figures from its result.json in --workdir if it has one")
     a = ap.parse_args()
@@ -252,14 +254,39 @@ def main() -> int:
         ref = measure(str(first[2]["snap"]), ngrid=2 * a.n, linear=False)
         ref_name = f"{first[0]} ({first[1]})"
         print(f"# P(k) deviations against {ref_name}, CIC {2 * a.n}^3")
-        print(f"{'code':<9} {'settings':<24} {'wall s':>8} {'steps':>6} {'tree us/p/f':>11} "
+        print(f"{'code':<9} {'settings':<36} {'wall s':>8} {'steps':>6} {'tree us/p/f':>11} "
               f"{'PM ms':>7} {'PMs':>5} {'dP<k_N':>8} {'dP<k_N/2':>8} {'load':>5}")
+        curves = []
         for code, label, c in results:
-            dev, dev2, _ = pk_deviation(c["snap"], ref, a.n)
-            print(f"{code:<9} {label:<24} {c['wall']:>8.1f} {c['steps']:>6} {c['tree']:>11.2f} "
+            dev, dev2, res = pk_deviation(c["snap"], ref, a.n)
+            curves.append((f"{code} ({label}), {c['wall']:.0f} s", res["k"], res["pk"] / ref["pk"]))
+            print(f"{code:<9} {label:<36} {c['wall']:>8.1f} {c['steps']:>6} {c['tree']:>11.2f} "
                   f"{c['pm_ms']:>7.1f} {c['pm_n']:>5} {dev:>8.2e} {dev2:>8.2e} "
                   f"{c['load']:>5.2f}", flush=True)
+        if a.plot:
+            plot_ratios(curves, ref_name, np.pi * a.n / ref["box"], a.plot)
     return 0
+
+
+def plot_ratios(curves: list, ref_name: str, k_nyquist: float, path: str) -> None:
+    """P / P_ref against k for every run, with the particle Nyquist wavenumber marked."""
+    from gadfly_py.plot import plt, save_figure
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for label, k, ratio in curves:
+        ax.semilogx(k, ratio, marker=".", label=label)
+    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
+
+    ax.xaxis.set_major_locator(FixedLocator([0.1, 0.2, 0.5, 1, 2, 5, 10]))
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.axvline(k_nyquist, color="grey", ls=":", label="particle Nyquist k_N")
+    ax.axhspan(0.99, 1.01, color="grey", alpha=0.15, label="1 %")
+    ax.set_xlabel("k [h/Mpc]")
+    ax.set_ylabel(f"P(k) / P(k) of {ref_name}")
+    ax.set_title("z = 0 power spectrum against the reference run")
+    ax.legend(fontsize=7)
+    save_figure(fig, path)
 
 
 if __name__ == "__main__":

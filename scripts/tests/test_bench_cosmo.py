@@ -49,3 +49,10 @@ def test_pk_deviation_against_itself_and_a_clustered_copy(tmp_path):
     dev, dev_half, res = bench_cosmo.pk_deviation(tmp_path / "b.hdf5", ref, n)
     assert dev >= dev_half > 1.0  # the clustered copy: P at least doubled below k_N / 2
     assert res["k"].max() > np.pi * n / (box / 1000)  # bins beyond k_N exist and are left out
+
+
+def test_plot_ratios_writes_a_figure(tmp_path):
+    k = np.array([0.2, 0.5, 1.0, 2.0])
+    out = tmp_path / "pk.png"
+    bench_cosmo.plot_ratios([("a", k, np.ones(4)), ("b", k, 1 + 0.01 * k)], "ref", 2.0, str(out))
+    assert out.stat().st_size > 0
