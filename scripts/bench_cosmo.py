@@ -126,6 +126,13 @@ def run(cmd: list, cwd: Path) -> float:
     return wall
 
 
+def finished(d: Path, wall: float) -> dict:
+    """Wall time, sync points (info.txt, the same in both codes) and final snapshot of run d."""
+    steps = sum(1 for s in (d / "out/info.txt").read_text().splitlines()
+                if s.startswith("Sync-Point"))
+    return {"wall": wall, "steps": steps, "snap": sorted((d / "out").glob("snapshot_*.hdf5"))[-1]}
+
+
 def run_gadfly(exe: Path, ics: Path, d: Path, a: argparse.Namespace, keys: dict,
                mpirun: list) -> dict:
     d.mkdir(parents=True, exist_ok=True)
@@ -140,12 +147,9 @@ def run_gadfly(exe: Path, ics: Path, d: Path, a: argparse.Namespace, keys: dict,
     wall = run(mpirun + [str(exe), "--overwrite", str(d / "run.param")], d)
     log = (d / "log.txt").read_text()
     tot, pm = TOTALS.search(log), PM_LINE.search(log)
-    steps = sum(1 for s in (d / "out/info.txt").read_text().splitlines()
-                if s.startswith("Sync-Point"))
-    return {"wall": wall, "steps": steps, "tree": float(tot.group(2)),
+    return {**finished(d, wall), "tree": float(tot.group(2)),
             "pm_n": int(pm.group(1)) if pm else 0,
-            "pm_ms": 1e3 * float(pm.group(2)) if pm else 0.0,
-            "snap": sorted((d / "out").glob("snapshot_*.hdf5"))[-1]}
+            "pm_ms": 1e3 * float(pm.group(2)) if pm else 0.0}
 
 
 def g4_cumulative(cpu_txt: Path, name: str) -> float:
@@ -172,18 +176,15 @@ def run_gadget4(exe: Path, ics: Path, d: Path, a: argparse.Namespace, mpirun: li
         text = (d / "param.txt").read_text().splitlines()
         (d / "param.txt").write_text("".join(f"{x}\n" for x in text if x.split()[0] not in tags))
         wall = run(mpirun + [str(exe), "param.txt"], d)
-    nf, steps = 0, 0
+    nf = 0
     for line in (d / "out/timings.txt").read_text().splitlines():
         if (m := G4_NF.match(line)):
             nf = int(m.group(2))
-    steps = sum(1 for s in (d / "out/info.txt").read_text().splitlines()
-                if s.startswith("Sync-Point"))
     tree = g4_cumulative(d / "out/cpu.txt", "treegrav")
     pm = g4_cumulative(d / "out/cpu.txt", "pm_grav")
     n_pm = (d / "log.txt").read_text().count("Starting periodic PM calculation")
-    return {"wall": wall, "steps": steps, "tree": 1e6 * tree * a.ranks / max(nf, 1),
-            "pm_n": n_pm, "pm_ms": 1e3 * pm * a.ranks / max(n_pm, 1),
-            "snap": sorted((d / "out").glob("snapshot_*.hdf5"))[-1]}
+    return {**finished(d, wall), "tree": 1e6 * tree * a.ranks / max(nf, 1),
+            "pm_n": n_pm, "pm_ms": 1e3 * pm * a.ranks / max(n_pm, 1)}
 
 
 def pk_deviation(snap: Path, ref: dict, n: int) -> tuple:

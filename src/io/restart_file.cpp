@@ -93,9 +93,7 @@ void read_column(hid_t group, const char* name, Column& column, std::size_t rows
 
 void write_restart_particles(const std::string& path, particles::ParticleStore& p,
                              const RestartOrigin& origin) {
-  const fs::path final_path(path);
-  const std::string tmp =
-      (final_path.parent_path() / ("." + final_path.filename().string() + ".tmp")).string();
+  const std::string tmp = temporary_path(path);
   try {
     h5::H5Handle file = h5::create_file(tmp);
     h5::write_attribute(file.get(), "FormatVersion", kRestartFormatVersion);
@@ -117,8 +115,7 @@ void write_restart_particles(const std::string& path, particles::ParticleStore& 
     std::remove(tmp.c_str());
     throw OutputError("restart file '" + path + "': " + e.what());
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw OutputError("cannot rename '" + tmp + "' to '" + path + "'");
+  rename_into_place(tmp, path);
 }
 
 RestartOrigin read_restart_particles(const std::string& path, particles::ParticleStore& p) {

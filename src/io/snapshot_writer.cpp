@@ -309,8 +309,18 @@ std::string snapshot_path(const SnapshotSpec& spec, int k) {
 }
 
 std::string snapshot_temp_path(const SnapshotSpec& spec, int k) {
-  const fs::path final_path(snapshot_path(spec, k));
-  return (final_path.parent_path() / ("." + final_path.filename().string() + ".tmp")).string();
+  return temporary_path(snapshot_path(spec, k));
+}
+
+std::string temporary_path(const std::string& final_path) {
+  const fs::path f(final_path);
+  return (f.parent_path() / ("." + f.filename().string() + ".tmp")).string();
+}
+
+void rename_into_place(const std::string& tmp, const std::string& final_path) {
+  if (std::rename(tmp.c_str(), final_path.c_str()) != 0)
+    throw OutputError("cannot rename '" + tmp + "' to '" + final_path +
+                      "': " + std::strerror(errno));
 }
 
 std::vector<Attribute> build_config_attributes() {
@@ -439,10 +449,7 @@ void write_snapshot(const mpi::Communicator& comm, const SnapshotSpec& spec,
   // Phase 3: complete files get their final names (rename replaces an older file atomically).
   err = run_guarded([&] {
     for (int k : my_files) {
-      const std::string tmp = snapshot_temp_path(spec, k), final_path = snapshot_path(spec, k);
-      if (std::rename(tmp.c_str(), final_path.c_str()) != 0)
-        throw OutputError("cannot rename '" + tmp + "' to '" + final_path +
-                          "': " + std::strerror(errno));
+      rename_into_place(snapshot_temp_path(spec, k), snapshot_path(spec, k));
     }
   });
   agree(err, true);

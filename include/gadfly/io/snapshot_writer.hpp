@@ -64,6 +64,12 @@ struct SnapshotSpec {
 std::string snapshot_path(const SnapshotSpec& spec, int k);
 /// Temporary name under which file k is written before the rename.
 std::string snapshot_temp_path(const SnapshotSpec& spec, int k);
+/// Hidden temporary name of an output: ".<name>.tmp" in the folder of final_path (snapshots and
+/// restart files are written there and renamed when complete).
+std::string temporary_path(const std::string& final_path);
+/// Rename a complete temporary file onto final_path (atomically replacing an older file of that
+/// name); throws OutputError naming both paths and the system's reason.
+void rename_into_place(const std::string& tmp, const std::string& final_path);
 
 /// Write a snapshot collectively: particles in global order (rank order of the local stores, per
 /// type), identical whatever the number of ranks. Throws OutputError on every rank on failure.
