@@ -10,8 +10,8 @@ std::string usage_text() {
          "\n"
          "  PARAMFILE              GADGET-style parameter file (docs/parameters.md)\n"
          "  RestartFlag            0 = start from the initial conditions (default);\n"
-         "                         1 = resume from restart files, 2 = restart from a snapshot\n"
-         "                         (1 and 2 are not available yet)\n"
+         "                         1 = resume from the restart files in OutputDir\n"
+         "                         (2 = restart from a snapshot is not available yet)\n"
          "  --overwrite            start from the ICs even if OutputDir holds restart files\n"
          "  --config               print the compile-time configuration of this binary\n"
          "  --print-parameter-doc  print the parameter reference (Markdown)\n"
@@ -46,8 +46,9 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     }
   }
   if (positional.empty())
-    throw InputError("command line: missing parameter file: expected gadfly PARAMFILE "
-                     "[RestartFlag] (see gadfly --help)");
+    throw InputError(
+        "command line: missing parameter file: expected gadfly PARAMFILE "
+        "[RestartFlag] (see gadfly --help)");
   if (positional.size() > 2)
     throw InputError("command line: unexpected argument '" + positional[2] +
                      "': expected gadfly PARAMFILE [RestartFlag]");
@@ -57,9 +58,10 @@ CommandLine parse_command_line(const std::vector<std::string>& args) {
     if (f != "0" && f != "1" && f != "2")
       throw InputError("command line: RestartFlag '" + f + "': expected 0, 1 or 2");
     cl.restart_flag = f[0] - '0';
-    if (cl.restart_flag != 0)
-      throw InputError("command line: RestartFlag " + f +
-                       " (restart) is not implemented yet: expected 0 (start from the ICs)");
+    if (cl.restart_flag == 2)
+      throw InputError(
+          "command line: RestartFlag 2 (start from a snapshot) is not implemented "
+          "yet: expected 0 (start from the ICs) or 1 (resume from restart files)");
   }
   return cl;
 }

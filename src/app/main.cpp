@@ -8,11 +8,11 @@
 #include <sstream>
 
 #include "gadfly/app/command_line.hpp"
-#include "gadfly/build_config.hpp"
-#include "gadfly/git_hash.hpp"
 #include "gadfly/base/config_info.hpp"
 #include "gadfly/base/error.hpp"
+#include "gadfly/build_config.hpp"
 #include "gadfly/core/simulation.hpp"
+#include "gadfly/git_hash.hpp"
 #include "gadfly/io/snapshot_writer.hpp"
 #include "gadfly/log/logger.hpp"
 #include "gadfly/mpi/communicator.hpp"
@@ -55,21 +55,32 @@ void print_banner(const mpi::Communicator& comm) {
 int run(const mpi::Communicator& comm, const std::vector<std::string>& args) {
   const app::CommandLine cl = app::parse_command_line(args);
   switch (cl.action) {
-    case app::Action::Help: log::info(app::usage_text()); return 0;
+    case app::Action::Help:
+      log::info(app::usage_text());
+      return 0;
     case app::Action::Version:
       log::info("gadfly " + std::string(config::kVersion) + " (git " +
                 std::string(config::kGitHash) + ")");
       return 0;
-    case app::Action::Config: log::info(format_build_configuration()); return 0;
-    case app::Action::ParameterDoc: log::info(params::schema_markdown()); return 0;
-    case app::Action::Run: break;
+    case app::Action::Config:
+      log::info(format_build_configuration());
+      return 0;
+    case app::Action::ParameterDoc:
+      log::info(params::schema_markdown());
+      return 0;
+    case app::Action::Run:
+      break;
   }
   params::ParameterSet p = read_parameters(comm, cl.parameter_file);
   print_banner(comm);
   log::info("parameters (" + cl.parameter_file + "):\n" + params::format_used_values(p));
   Simulation sim(comm, std::move(p), cl.overwrite);
-  sim.read_initial_conditions();
-  sim.begin_run();
+  if (cl.restart_flag == 1) {
+    sim.resume();
+  } else {
+    sim.read_initial_conditions();
+    sim.begin_run();
+  }
   sim.run();
   return 0;
 }

@@ -12,14 +12,15 @@ namespace gadfly {
 void Simulation::log_step() {
   log::ScopedTimer t(timers_, kLogs);
   log::StepInfo s;
-  s.step = step_;
+  s.step = run_.step;
   s.time = current_time();
   s.comoving = settings_.comoving;
   // The system step: in time, or in ln a for a comoving run.
-  s.dt =
-      step_ == 0 ? 0.0 : (s.comoving ? std::log(s.time / last_log_time_) : s.time - last_log_time_);
-  last_log_time_ = s.time;
-  s.wake_ups = wake_ups_;
+  s.dt = run_.step == 0
+             ? 0.0
+             : (s.comoving ? std::log(s.time / run_.last_log_time) : s.time - run_.last_log_time);
+  run_.last_log_time = s.time;
+  s.wake_ups = run_.wake_ups;
   // Particles per bin (all, gas) and which bins have just started a step (were active).
   const std::size_t nb = time::kMaxBin + 1;
   std::vector<long long> counts(3 * nb, 0);
@@ -28,7 +29,7 @@ void Simulation::log_step() {
     const std::size_t b = static_cast<std::size_t>(particles_.time_bin[i]);
     ++counts[b];
     if (i < particles_.n_gas()) ++counts[nb + b];
-    if (particles_.ti_begin[i] == ti_current_) {
+    if (particles_.ti_begin[i] == run_.ti_current) {
       ++counts[2 * nb + b];
       ++active;
       if (i < particles_.n_gas()) ++active_gas_count;
@@ -54,20 +55,20 @@ void Simulation::log_step() {
   // first step's round-off (a from ln a) is no progress.
   const double span = settings_.comoving ? std::log(settings_.time_max / settings_.time_begin)
                                          : settings_.time_max - settings_.time_begin;
-  const double elapsed = settings_.comoving ? std::log(s.time / settings_.time_begin)
-                                            : s.time - settings_.time_begin;
+  const double elapsed =
+      settings_.comoving ? std::log(s.time / settings_.time_begin) : s.time - settings_.time_begin;
   const double done = span > 0 ? elapsed / span : 1.0;
   s.remaining_wall = done > 1e-12 ? s.total_wall * (1 - done) / done : 0.0;
   log::info(log::progress_line(s));
   logs_->info(s);
   logs_->timebins(s, all, gas, act, timeline_.tick_length());
   write_statistics();
-  scheme_.report_step(step_);
-  entropy_switch_.report_step(comm_, step_);
+  scheme_.report_step(run_.step);
+  entropy_switch_.report_step(comm_, run_.step);
   timers_.stop();
   logs_->cpu(s, timers_, comm_.size());
   timers_.new_step();
-  ++step_;
+  ++run_.step;
 }
 
 void Simulation::write_statistics() {
@@ -79,10 +80,10 @@ void Simulation::write_statistics() {
     return settings_.comoving ? settings_.time_begin * std::pow(every, double(k))
                               : settings_.time_begin + double(k) * every;
   };
-  const bool due = t >= entry(next_statistics_);
-  const bool all_synchronised = ti_current_ == 0 || ti_current_ == stop_tick();
+  const bool due = t >= entry(run_.next_statistics);
+  const bool all_synchronised = run_.ti_current == 0 || run_.ti_current == time::kTimelineEnd;
   if (!due && !all_synchronised) return;
-  while (t >= entry(next_statistics_)) ++next_statistics_;
+  while (t >= entry(run_.next_statistics)) ++run_.next_statistics;
   // Kinetic and thermal energy of the state at t (predicted for inactive particles); momentum
   // from the drift velocities, which every pair impulse changes antisymmetrically.
   using hydro::Scheme;
@@ -91,7 +92,7 @@ void Simulation::write_statistics() {
   // for the statistics in the same way).
   bool stale = false;  // some particle's last force lies before now
   for (std::size_t i = 0; i < particles_.size() && settings_.self_gravity; ++i)
-    stale = stale || particles_.ti_begin[i] != ti_current_;
+    stale = stale || particles_.ti_begin[i] != run_.ti_current;
   const std::vector<double> phi =
       settings_.self_gravity && comm_.any(stale) ? current_potential() : particles_.potential;
   // Per type: kinetic, thermal, potential; then momentum and mass.

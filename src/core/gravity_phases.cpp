@@ -43,7 +43,7 @@ bool Simulation::keep_gravity_tree() const {
   long long counts[2] = {0, static_cast<long long>(particles_.size())};
   for (std::size_t i = 0; i < particles_.size(); ++i) counts[0] += is_active(i) ? 1 : 0;
   comm_.allreduce(counts, 2, mpi::Op::Sum);
-  return double(forces_on_kept_tree_ + counts[0]) <
+  return double(run_.forces_on_kept_tree + counts[0]) <
          settings_.tree_update_frequency * static_cast<double>(counts[1]);
 }
 
@@ -75,7 +75,7 @@ void Simulation::compute_gravity(bool first) {
     for (std::size_t i : active) settings_.external.add(particles_.pos[i], particles_.acc_grav[i]);
 }
 
-void Simulation::set_up_cosmology() {
+void Simulation::set_up_cosmology(bool convert_ic_velocities) {
   cosmology::CosmologyParams c;
   c.omega0 = settings_.omega0;
   c.omega_lambda = settings_.omega_lambda;
@@ -86,8 +86,9 @@ void Simulation::set_up_cosmology() {
   // the integrator the canonical w = a^2 dx/dt = a v_pec = a^(3/2) u (numerics.md 7.1).
   const double f =
       settings_.ic_velocities_peculiar ? settings_.time_begin : std::pow(settings_.time_begin, 1.5);
-  for (Vec3& v : particles_.vel)
-    for (double& x : v) x *= f;
+  if (convert_ic_velocities)
+    for (Vec3& v : particles_.vel)
+      for (double& x : v) x *= f;
   log::info("COSMOLOGY: Omega0 " + log::format_g(c.omega0, 6) + ", OmegaLambda " +
             log::format_g(c.omega_lambda, 6) + ", H0 = " + log::format_g(c.hubble_internal, 8) +
             " internal, a from " + log::format_g(settings_.time_begin, 8) + " to " +
@@ -131,6 +132,13 @@ void Simulation::set_up_periodic_gravity() {
             log::format_g(seconds, 3) + " s)");
 }
 
+std::vector<double> Simulation::softening_supports() const {
+  std::vector<double> h_soft(particles_.size());
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    h_soft[i] = gravity::kSplineSupportPerEps * softening_of(i);
+  return h_soft;
+}
+
 void Simulation::compute_self_gravity(const std::vector<std::size_t>& active, bool first) {
   std::vector<double> xi;
   if (settings_.adaptive_gas_softening) {
@@ -143,11 +151,10 @@ void Simulation::compute_self_gravity(const std::vector<std::size_t>& active, bo
     xi = adaptive_xi();
   }
   const std::vector<double>* xi_or_null = xi.empty() ? nullptr : &xi;
-  std::vector<double> h_soft(particles_.size()), a_old(particles_.size(), 0.0);
-  for (std::size_t i = 0; i < particles_.size(); ++i) {
-    h_soft[i] = gravity::kSplineSupportPerEps * softening_of(i);
-    if (!first) a_old[i] = total_acceleration(i);
-  }
+  const std::vector<double> h_soft = softening_supports();
+  std::vector<double> a_old(particles_.size(), 0.0);
+  if (!first)
+    for (std::size_t i = 0; i < particles_.size(); ++i) a_old[i] = total_acceleration(i);
   gravity::TreeSettings s = settings_.gravity;
   s.G = settings_.units.gravity_internal;
   // TreePM: at the end of a PM step (every particle is active there) the mesh's long-range
@@ -156,18 +163,18 @@ void Simulation::compute_self_gravity(const std::vector<std::size_t>& active, bo
   if (pm_due()) {
     const auto t0 = std::chrono::steady_clock::now();
     pm_->compute(comm_, particles_, s.G, particles_.acc_pm, particles_.potential_pm);
-    pm_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ++pm_computations_;
+    run_.pm_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++run_.pm_computations;
   }
   // A new tree after every exchange of particles (update_domain), else the kept one with its
   // moments recomputed at the drifted positions.
   const bool kept = grav_tree_.built();
   if (kept) {
-    tree_refresh_seconds_ += grav_tree_.refresh(particles_, h_soft, xi_or_null);
-    ++tree_refreshes_;
+    run_.tree_refresh_seconds += grav_tree_.refresh(particles_, h_soft, xi_or_null);
+    ++run_.tree_refreshes;
   } else {
-    grav_totals_.build_seconds += grav_tree_.build(comm_, particles_, h_soft, xi_or_null, s);
-    ++tree_builds_;
+    run_.grav_totals.build_seconds += grav_tree_.build(comm_, particles_, h_soft, xi_or_null, s);
+    ++run_.tree_builds;
   }
   // GADGET: the first force computation has no |a_old| and uses the geometric criterion; with
   // the relative criterion it is repeated with the |a| it found (on the same tree).
@@ -190,12 +197,12 @@ void Simulation::compute_self_gravity(const std::vector<std::size_t>& active, bo
   }
   if (pm_)  // the potential of the snapshots and statistics: short + long range
     for (std::size_t i : active) particles_.potential[i] += particles_.potential_pm[i];
-  forces_on_kept_tree_ = kept ? forces_on_kept_tree_ + st.targets : 0;
-  grav_totals_.targets += st.targets;
-  grav_totals_.node_terms += st.node_terms;
-  grav_totals_.particle_terms += st.particle_terms;
-  grav_totals_.exported += st.exported;
-  grav_totals_.walk_seconds += st.walk_seconds;
+  run_.forces_on_kept_tree = kept ? run_.forces_on_kept_tree + st.targets : 0;
+  run_.grav_totals.targets += st.targets;
+  run_.grav_totals.node_terms += st.node_terms;
+  run_.grav_totals.particle_terms += st.particle_terms;
+  run_.grav_totals.exported += st.exported;
+  run_.grav_totals.walk_seconds += st.walk_seconds;
   if (first && st.targets > 0)
     log::info("GRAVITY: tree with " + std::string(s.quadrupole ? "quadrupoles" : "monopoles") +
               ", " +
@@ -241,26 +248,27 @@ std::vector<double> Simulation::current_potential() {
 }
 
 void Simulation::report_gravity() const {
-  if (!settings_.self_gravity || grav_totals_.targets == 0) return;
+  if (!settings_.self_gravity || run_.grav_totals.targets == 0) return;
   // Core-seconds over all ranks per particle force (the benchmark's figure, scripts/).
-  const double core_s =
-      comm_.sum(grav_totals_.build_seconds + tree_refresh_seconds_ + grav_totals_.walk_seconds);
-  const double n = double(grav_totals_.targets);
-  log::info("GRAVITY totals: " + std::to_string(grav_totals_.targets) + " particle forces, " +
-            log::format_g(grav_totals_.node_terms / n, 5) + " nodes and " +
-            log::format_g(grav_totals_.particle_terms / n, 5) + " particles per force, " +
+  const double core_s = comm_.sum(run_.grav_totals.build_seconds + run_.tree_refresh_seconds +
+                                  run_.grav_totals.walk_seconds);
+  const double n = double(run_.grav_totals.targets);
+  log::info("GRAVITY totals: " + std::to_string(run_.grav_totals.targets) + " particle forces, " +
+            log::format_g(run_.grav_totals.node_terms / n, 5) + " nodes and " +
+            log::format_g(run_.grav_totals.particle_terms / n, 5) + " particles per force, " +
             log::format_g(1e6 * core_s / n, 5) + " us per particle per force (tree build " +
-            log::format_g(1e6 * comm_.sum(grav_totals_.build_seconds) / n, 4) + ", refresh " +
-            log::format_g(1e6 * comm_.sum(tree_refresh_seconds_) / n, 4) + ", walk " +
-            log::format_g(1e6 * comm_.sum(grav_totals_.walk_seconds) / n, 4) +
-            "; core-us over all ranks), " + std::to_string(grav_totals_.exported) + " exports, " +
-            std::to_string(tree_builds_) + " tree builds and " + std::to_string(tree_refreshes_) +
-            " refreshes (TreeDomainUpdateFrequency " +
+            log::format_g(1e6 * comm_.sum(run_.grav_totals.build_seconds) / n, 4) + ", refresh " +
+            log::format_g(1e6 * comm_.sum(run_.tree_refresh_seconds) / n, 4) + ", walk " +
+            log::format_g(1e6 * comm_.sum(run_.grav_totals.walk_seconds) / n, 4) +
+            "; core-us over all ranks), " + std::to_string(run_.grav_totals.exported) +
+            " exports, " + std::to_string(run_.tree_builds) + " tree builds and " +
+            std::to_string(run_.tree_refreshes) + " refreshes (TreeDomainUpdateFrequency " +
             log::format_g(settings_.tree_update_frequency, 4) + ")");
   if (pm_)
-    log::info("GRAVITY PM: " + std::to_string(pm_computations_) + " mesh force computations of " +
-              std::to_string(pm_->grid()) + "^3, " +
-              log::format_g(comm_.sum(pm_seconds_) / std::max<long long>(pm_computations_, 1), 4) +
+    log::info("GRAVITY PM: " + std::to_string(run_.pm_computations) +
+              " mesh force computations of " + std::to_string(pm_->grid()) + "^3, " +
+              log::format_g(
+                  comm_.sum(run_.pm_seconds) / std::max<long long>(run_.pm_computations, 1), 4) +
               " core-s each (over all ranks)");
 }
 
@@ -270,7 +278,8 @@ double Simulation::gravity_kick_factor(IntTime t1, IntTime t2) const {
 }
 
 IntTime Simulation::pm_step_ticks() const {
-  if (ti_current_ == stop_tick()) return 0;  // a segment's end: the closing half-kick only
+  if (run_.ti_current == time::kTimelineEnd)
+    return 0;  // a segment's end: the closing half-kick only
   double dt = settings_.max_size_timestep;
   // GADGET-2's displacement limit (numerics.md 6.3): per type, the rms particle moves at most
   // MaxRMSDisplacementFac of min(mean spacing, r_s) in one PM step: dt = fac min(d, r_s) / v_rms
@@ -292,10 +301,7 @@ IntTime Simulation::pm_step_ticks() const {
                         std::min(spacing, pm_->split_scale()) / std::sqrt(sums[t] / n);
     dt = std::min(dt, dt_t);
   }
-  int bin = time::Timeline::aligned_bin(ti_current_, std::max(timeline_.bin_for_step(dt), 1));
-  while (stop_tick() < time::kTimelineEnd && bin > 1 &&
-         ti_current_ + (IntTime(1) << bin) > stop_tick())
-    --bin;
+  int bin = time::Timeline::aligned_bin(run_.ti_current, std::max(timeline_.bin_for_step(dt), 1));
   return IntTime(1) << bin;
 }
 
@@ -306,9 +312,9 @@ void Simulation::kick() {
   // the last one paid to the new PM step's midpoint (GADGET's PM half-kicks, numerics.md 6.3),
   // with the mesh force of now. It is not prepaid: the synchronised velocity subtracts what lies
   // beyond now (finish_step), so the hydro pairs see velocities of one instant.
-  const bool pm_kick = pm_ && pm_ti_begin_ == ti_current_;
-  const IntTime pm_mid = pm_ti_begin_ + (pm_ti_end_ - pm_ti_begin_) / 2;
-  const double w_pm = pm_kick ? gravity_kick_factor(pm_ti_paid_, pm_mid) : 0.0;
+  const bool pm_kick = pm_ && run_.pm_ti_begin == run_.ti_current;
+  const IntTime pm_mid = run_.pm_ti_begin + (run_.pm_ti_end - run_.pm_ti_begin) / 2;
+  const double w_pm = pm_kick ? gravity_kick_factor(run_.pm_ti_paid, pm_mid) : 0.0;
   // Each active particle pays its acceleration over its own interval (the pair weight of a
   // particle with itself): the arrears of its last step and the first half of the new one, of
   // which the second part is prepaid (numerics.md 5.4 mode C, as the hydro pairs).
@@ -317,12 +323,12 @@ void Simulation::kick() {
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     if (!is_active(i) || is_frozen(i)) continue;
     const time::StepSchedule sched = time::schedule_of(particles_, i);
-    const time::PairWeight w = time::pair_weight(sched, sched, ti_current_);
+    const time::PairWeight w = time::pair_weight(sched, sched, run_.ti_current);
     double wt = w.weight2 * half_tick, wp = w.prepaid2 * half_tick;
     if (cosmo_) {
       // The interval in ln a, from where the last kick prepaid to now + half the new step:
       // dw = g_c K_g over it (numerics.md 7.2), of which the part beyond now is prepaid.
-      const double now = timeline_.tau_of(ti_current_);
+      const double now = timeline_.tau_of(run_.ti_current);
       const double x1 = now - (w.weight2 - w.prepaid2) * half_tick, x2 = now + wp;
       wt = cosmo_->kick_gravity_loga(x1, x2);
       wp = cosmo_->kick_gravity_loga(now, x2);
@@ -336,7 +342,7 @@ void Simulation::kick() {
       for (int d = 0; d < 3; ++d) particles_.vel[i][d] += particles_.acc_pm[i][d] * w_pm;
     if (i < particles_.n_gas()) scheme_.gravity_kick(particles_, i, v_old, prepaid_old, sf);
   }
-  if (pm_kick) pm_ti_paid_ = pm_mid;
+  if (pm_kick) run_.pm_ti_paid = pm_mid;
 }
 
 }  // namespace gadfly

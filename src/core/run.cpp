@@ -1,5 +1,6 @@
 // The main loop: one iteration per sync point of the integer timeline (DESIGN.md section 1).
 #include <algorithm>
+#include <filesystem>
 
 #include "gadfly/base/error.hpp"
 #include "gadfly/core/simulation.hpp"
@@ -30,8 +31,7 @@ void Simulation::begin_run() {
 void Simulation::run() {
   while (current_time() < settings_.time_max) {
     if (at_segment_end()) {  // all particles are synchronised at an output time
-      if (stop_requested_) break;
-      close_segment();  // snapshot if due; the next segment starts here
+      close_segment();       // snapshot if due; the next segment starts here
       continue;
     }
     drift_to(find_next_sync_point());  // positions of all; predicted state of inactive gas
@@ -44,60 +44,73 @@ void Simulation::run() {
     hold_frozen();                     // frozen particles keep zero velocity
     finish_step();                     // close the step: synchronised state of the active
     log_step();                        // progress line, info.txt, cpu.txt, energy.txt
-    check_run_limits();                // MaxMemSize, TimeLimitCPU
+    check_memory();                    // MaxMemSize
+    if (run_control()) return;         // restart files; stop file, TimeLimitCPU
   }
-  if (floor_events_ > 0)
-    log::info("FLOOR: run total " + std::to_string(floor_events_) +
-              " particle(s) raised to u_min, energy added " + log::format_g(floor_energy_, 17));
-  if (stop_requested_ && current_time() < settings_.time_max) {  // TimeLimitCPU, synchronised
-    if (last_snapshot_time_ != current_time()) write_snapshot();
-    scheme_.report_run();
-    entropy_switch_.report_run();
-    report_gravity();
-    log::info("END: stopped by TimeLimitCPU at time " + log::format_g(current_time(), 10) +
-              " after " + std::to_string(step_) +
-              " steps, before TimeMax = " + log::format_g(settings_.time_max, 10) +
-              "; the last snapshot holds every particle "
-              "at that time (restart files arrive later: continue from it as new ICs)");
-    return;
-  }
+  if (run_.floor_events > 0)
+    log::info("FLOOR: run total " + std::to_string(run_.floor_events) +
+              " particle(s) raised to u_min, energy added " + log::format_g(run_.floor_energy, 17));
   close_segment();  // the snapshot at TimeMax
   if (settings_.any_frozen())
     log::info("FROZEN: the frozen particles absorbed kinetic energy " +
-              log::format_g(frozen_work_, 10) + " in total");
+              log::format_g(run_.frozen_work, 10) + " in total");
   scheme_.report_run();
   entropy_switch_.report_run();
   report_gravity();
   log::info("END: reached TimeMax = " + std::to_string(settings_.time_max) + " after " +
-            std::to_string(step_) + " steps");
+            std::to_string(run_.step) + " steps");
 }
 
-void Simulation::check_run_limits() {
-  // One collective per step: the largest wall-clock time since the start and the largest peak
-  // memory over the ranks.
-  double figures[2] = {log::wall_seconds() - wall_start_, log::peak_resident_mb()};
-  comm_.allreduce(figures, 2, mpi::Op::Max);
-  if (settings_.max_mem_size_mb > 0 && figures[1] > double(settings_.max_mem_size_mb))
-    throw RunError("MaxMemSize: a rank's peak resident memory is " + log::format_g(figures[1], 4) +
-                   " MB after step " + std::to_string(step_) +
+void Simulation::check_memory() {
+  // One collective per step: the largest peak memory over the ranks.
+  if (settings_.max_mem_size_mb <= 0) return;
+  const double peak = comm_.max(log::peak_resident_mb());
+  if (peak > double(settings_.max_mem_size_mb))
+    throw RunError("MaxMemSize: a rank's peak resident memory is " + log::format_g(peak, 4) +
+                   " MB after step " + std::to_string(run_.step) +
                    ", above MaxMemSize = " + std::to_string(settings_.max_mem_size_mb) +
                    " MB: raise MaxMemSize or run on more ranks");
-  // GADGET-4 stops at 85 % of TimeLimitCPU, leaving time for the last outputs. The run goes on
-  // to the next tick at which every particle is synchronised (the latest end of a current step;
-  // assign_time_steps lets no new step cross it) and stops there with a snapshot.
-  if (stop_requested_ || figures[0] < 0.85 * settings_.time_limit_cpu) return;
-  stop_requested_ = true;
-  long long latest = 0;
-  for (std::size_t i = 0; i < particles_.size(); ++i)
-    latest = std::max<long long>(latest, particles_.ti_end[i]);
-  ti_stop_ = static_cast<IntTime>(comm_.allreduce(latest, mpi::Op::Max));
-  if (pm_) ti_stop_ = std::max(ti_stop_, pm_ti_end_);  // TreePM: the PM step's end syncs all
-  log::info("TIMELIMIT: " + log::format_g(figures[0], 4) + " s of TimeLimitCPU = " +
-            log::format_g(settings_.time_limit_cpu, 6) + " s used (85 % reached) at time " +
-            log::format_g(current_time(), 10) + ": the run stops at time " +
-            log::format_g(
-                ti_stop_ == time::kTimelineEnd ? segment_end_ : timeline_.time_of(ti_stop_), 10) +
-            ", where every particle is synchronised, with a final snapshot");
+}
+
+bool Simulation::run_control() {
+  // Rank 0 decides for all (GADGET-4's conventions): a file `stop` in OutputDir ends the run
+  // with restart files, a file `restart` writes them and goes on (both files are removed);
+  // restart files are also due every CpuTimeBetRestartFile seconds and, with a stop, at 85 % of
+  // TimeLimitCPU, which leaves time to write them.
+  long long decision[2] = {0, 0};  // write restart files, stop
+  std::string why;
+  if (comm_.is_root()) {
+    namespace fs = std::filesystem;
+    const fs::path dir(settings_.output_dir);
+    std::error_code ec;
+    const double now = log::wall_seconds();
+    if (fs::exists(dir / "stop", ec)) {
+      fs::remove(dir / "stop", ec);
+      decision[0] = decision[1] = 1;
+      why = "the file " + (dir / "stop").string();
+    } else if (now - wall_start_ >= 0.85 * settings_.time_limit_cpu) {
+      decision[0] = decision[1] = 1;
+      why = "TimeLimitCPU: " + log::format_g(now - wall_start_, 4) + " s of " +
+            log::format_g(settings_.time_limit_cpu, 6) + " s used (85 % reached)";
+    } else if (fs::exists(dir / "restart", ec)) {
+      fs::remove(dir / "restart", ec);
+      decision[0] = 1;
+      why = "the file " + (dir / "restart").string();
+    } else if (settings_.cpu_time_bet_restart_file > 0 &&
+               now - last_restart_wall_ >= settings_.cpu_time_bet_restart_file) {
+      decision[0] = 1;
+      why =
+          "CpuTimeBetRestartFile = " + log::format_g(settings_.cpu_time_bet_restart_file, 6) + " s";
+    }
+  }
+  comm_.broadcast(decision);
+  if (decision[0]) write_restart_files(why);
+  if (!decision[1]) return false;
+  log::info("END: stopped by " + why + " at time " + log::format_g(current_time(), 10) + " after " +
+            std::to_string(run_.step) +
+            " steps, before TimeMax = " + log::format_g(settings_.time_max, 10) +
+            "; continue with: gadfly " + settings_.parameter_file + " 1");
+  return true;
 }
 
 }  // namespace gadfly

@@ -56,6 +56,7 @@ RunSettings read_run_settings(const params::ParameterSet& p) {
   s.pm_max_rms_displacement = p.get_double("MaxRMSDisplacementFac");
   s.ic_velocities_peculiar = p.get_bool("ICVelocitiesArePeculiar");
   s.time_limit_cpu = p.get_double("TimeLimitCPU");
+  s.cpu_time_bet_restart_file = p.get_double("CpuTimeBetRestartFile");
   s.flush_cpu_time_diff = p.get_double("FlushCpuTimeDiff");
   s.max_mem_size_mb = p.get_int("MaxMemSize");
   s.units = UnitSystem::from(p.get_double("UnitLength_in_cm"), p.get_double("UnitMass_in_g"),

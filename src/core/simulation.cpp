@@ -63,7 +63,7 @@ Simulation::Simulation(const mpi::Communicator& comm, params::ParameterSet param
             " kernel, DesNumNgb " + std::to_string(density_settings_.des_num_ngb) +
             (params_.get_double("DesNumNgb") > 0 ? "" : " (the kernel's recommended number)"));
   wall_start_ = log::wall_seconds();
-  last_step_wall_ = wall_start_;
+  last_step_wall_ = last_restart_wall_ = wall_start_;
 }
 
 Simulation::~Simulation() = default;
@@ -74,14 +74,10 @@ void Simulation::read_initial_conditions() {
   if (settings_.box_size) opts.box_size = *settings_.box_size;
   opts.dim = kDim;
   opts.format = settings_.ic_format;
-  hydro::DensityOptions density_opts;  // which optional gas columns the scheme needs
-  scheme_.density_options(density_opts);
-  particles_.with_velocity_gradient = density_opts.velocity_gradient;
-  particles_.with_rho_sync = entropy_switch_.on();
-  particles_.with_pm = settings_.self_gravity && settings_.pm_grid > 0;
+  set_column_sets();
   io::IcData ic = io::read_initial_conditions(comm_, settings_.init_cond_file, opts, particles_);
   box_ = ic.box;
-  has_smoothing_lengths_ = ic.has_smoothing_length;
+  run_.has_smoothing_lengths = ic.has_smoothing_length;
 
   // Checks that need both the parameters and the ICs: all ranks hold the same header.
   std::optional<std::string> err;
@@ -111,18 +107,7 @@ void Simulation::read_initial_conditions() {
           log::format_g(settings_.pm_rcut * settings_.pm_asmth / settings_.pm_grid, 4) +
           " of the box: the short-range forces would reach beyond the nearest image; expected at "
           "most 0.5 (a larger PMGRID, or smaller ASMTH or RCUT)";
-  if (!err && settings_.output_list_on)
-    schedule_ = io::OutputSchedule::from_list(settings_.output_list_file, settings_.time_begin,
-                                              settings_.time_max);
-  else if (!err) {
-    try {  // its checks name the keys; the message names the file they came from
-      schedule_ = io::OutputSchedule::regular(
-          settings_.time_first_snapshot, settings_.time_bet_snapshot, settings_.time_begin,
-          settings_.time_max, settings_.comoving);  // GADGET: a factor between outputs
-    } catch (const InputError& e) {
-      err = params_.source_file() + ": " + e.what();
-    }
-  }
+  if (!err) err = make_schedule();
   err = comm_.agree_on_error(err);
   if (err) throw InputError(*err);
   if (settings_.comoving && n[0] > 0 && !entropy_switch_.on())
@@ -132,7 +117,7 @@ void Simulation::read_initial_conditions() {
         "the Zel'dovich pancake); EnergyEntropySwitch 1 keeps it on its adiabat (numerics.md "
         "8.10, docs/validation-cosmology.md)");
   if (settings_.self_gravity) set_up_periodic_gravity();
-  if (settings_.comoving) set_up_cosmology();
+  if (settings_.comoving) set_up_cosmology(true);
 
   std::ostringstream s;
   s << "READIC: " << ic.files.size() << " file(s), " << ic.header.flavour << " flavour; particles";
@@ -164,7 +149,7 @@ void Simulation::read_initial_conditions() {
               " (MinEgySpec, MinGasTemp); " + std::to_string(comm_.sum(raised)) +
               " gas particle(s) of the ICs raised to it");
   }
-  if (n[0] && !has_smoothing_lengths_)
+  if (n[0] && !run_.has_smoothing_lengths)
     log::info("READIC: no SmoothingLength in the ICs: initial guesses from the number density");
   std::ostringstream b;
   b << "READIC: box";
@@ -177,20 +162,47 @@ void Simulation::read_initial_conditions() {
   prepare_output_dir();
 }
 
+void Simulation::set_column_sets() {
+  hydro::DensityOptions density_opts;  // which optional gas columns the scheme needs
+  scheme_.density_options(density_opts);
+  particles_.with_velocity_gradient = density_opts.velocity_gradient;
+  particles_.with_rho_sync = entropy_switch_.on();
+  particles_.with_pm = settings_.self_gravity && settings_.pm_grid > 0;
+}
+
+std::optional<std::string> Simulation::make_schedule() {
+  if (settings_.output_list_on) {  // OutputSchedule::from_list names the file in its errors
+    schedule_ = io::OutputSchedule::from_list(settings_.output_list_file, settings_.time_begin,
+                                              settings_.time_max);
+    return std::nullopt;
+  }
+  try {  // its checks name the keys; the message names the file they came from
+    schedule_ = io::OutputSchedule::regular(
+        settings_.time_first_snapshot, settings_.time_bet_snapshot, settings_.time_begin,
+        settings_.time_max, settings_.comoving);  // GADGET: a factor between outputs
+  } catch (const InputError& e) {
+    return params_.source_file() + ": " + e.what();
+  }
+  return std::nullopt;
+}
+
 void Simulation::prepare_output_dir() {
   // Only now, with parameters and ICs checked, may anything be written.
   std::optional<std::string> err;
   const fs::path dir(settings_.output_dir);
   if (comm_.is_root()) {
     std::error_code ec;
-    if (fs::exists(dir / "restartfiles") && !overwrite_)
+    // A complete generation of restart files (restartfiles/latest) belongs to a run that can
+    // be resumed; a folder without it holds only an unfinished first write, and is replaced.
+    if (fs::exists(dir / "restartfiles" / "latest") && !overwrite_)
       err = settings_.output_dir +
-            ": holds restart files of an earlier run; starting from the "
-            "ICs would overwrite it: resume it, choose another OutputDir, or pass --overwrite";
+            ": holds restart files of an earlier run; starting from the ICs would overwrite "
+            "it: resume it (RestartFlag 1), choose another OutputDir, or pass --overwrite";
     else if (fs::exists(dir) && !fs::is_directory(dir))
       err = settings_.output_dir + ": OutputDir exists and is not a directory";
     else if (!fs::create_directories(dir, ec) && ec)
       err = settings_.output_dir + ": cannot create OutputDir: " + ec.message();
+    if (!err) fs::remove_all(dir / "restartfiles", ec);  // the earlier run's, or unfinished
     if (!err) {
       try {
         params::write_used_values(params_, (dir / "parameters-usedvalues").string());
@@ -210,7 +222,7 @@ void Simulation::write_snapshot() {
   io::SnapshotSpec spec;
   spec.output_dir = settings_.output_dir;
   spec.base = settings_.snapshot_base;
-  spec.number = snapshot_number_;
+  spec.number = run_.snapshot_number;
   spec.num_files = settings_.num_files_per_snapshot;
   if (settings_.snap_format != 3) throw std::logic_error("SnapFormat: only 3 (HDF5) is accepted");
   spec.max_concurrent_io = static_cast<int>(params_.get_int("MaxFilesWithConcurrentIO"));
@@ -243,15 +255,14 @@ void Simulation::write_snapshot() {
   if (!short_range.empty()) particles_.acc_grav = std::move(short_range);
   log::info("SNAPSHOT: wrote " + io::snapshot_path(spec, 0) + " at time " +
             std::to_string(spec.time));
-  ++snapshot_number_;
-  last_snapshot_time_ = spec.time;
-  wrote_any_snapshot_ = true;
+  ++run_.snapshot_number;
+  run_.last_snapshot_time = spec.time;
 }
 
 double Simulation::current_time() const {
   // At a segment end the time is the output time itself, not a sum of rounded steps.
-  if (ti_current_ == time::kTimelineEnd) return segment_end_;
-  return timeline_.time_of(ti_current_);
+  if (run_.ti_current == time::kTimelineEnd) return run_.segment_end;
+  return timeline_.time_of(run_.ti_current);
 }
 
 }  // namespace gadfly

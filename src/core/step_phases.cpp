@@ -12,32 +12,33 @@ namespace gadfly {
 using hydro::Scheme;
 
 void Simulation::start_segment(double t_begin) {
-  segment_begin_ = t_begin;
-  segment_end_ = settings_.time_max;
-  if (auto next = schedule_->next_after(t_begin); next && *next < segment_end_)
-    segment_end_ = *next;
-  timeline_ = time::Timeline(segment_begin_, segment_end_, settings_.comoving);
-  ti_current_ = 0;
+  run_.segment_begin = t_begin;
+  run_.segment_end = settings_.time_max;
+  if (auto next = schedule_->next_after(t_begin); next && *next < run_.segment_end)
+    run_.segment_end = *next;
+  timeline_ = time::Timeline(run_.segment_begin, run_.segment_end, settings_.comoving);
+  run_.ti_current = 0;
   // Every particle starts a zero-length step (bin 0) at the segment's first tick, so all are
   // active there and no pair has anything prepaid (numerics.md 5.2, 5.4).
   std::fill(particles_.ti_begin.begin(), particles_.ti_begin.end(), 0);
   std::fill(particles_.ti_end.begin(), particles_.ti_end.end(), 0);
   std::fill(particles_.ti_wake.begin(), particles_.ti_wake.end(), -1);
   std::fill(particles_.time_bin.begin(), particles_.time_bin.end(), 0);
-  pm_ti_begin_ = pm_ti_end_ = pm_ti_paid_ = 0;  // TreePM: a PM step ends (and begins) here
+  run_.pm_ti_begin = run_.pm_ti_end = run_.pm_ti_paid =
+      0;  // TreePM: a PM step ends (and begins) here
 }
 
 bool Simulation::at_segment_end() const {
-  return ti_current_ == stop_tick() || timeline_.empty();
+  return run_.ti_current == time::kTimelineEnd || timeline_.empty();
 }
 
 void Simulation::close_segment() {
-  const double t = segment_end_;
+  const double t = run_.segment_end;
   const auto k = schedule_->first_index_at_or_after(t);
   const bool output_due = k && schedule_->time_of(*k) == t;
   // GADGET-2 convention: a last snapshot at TimeMax, unless one was just written there.
   const bool final_due = t >= settings_.time_max;
-  if ((output_due || final_due) && last_snapshot_time_ != t) write_snapshot();
+  if ((output_due || final_due) && run_.last_snapshot_time != t) write_snapshot();
   if (t >= settings_.time_max) return;
   start_segment(t);
   compute_density();
@@ -69,7 +70,7 @@ IntTime Simulation::earliest_step_end(bool with_new_steps) const {
 void Simulation::drift_to(IntTime ti) {
   log::ScopedTimer t(timers_, kDrift);
   const double t_old = current_time();
-  const double t_new = ti == time::kTimelineEnd ? segment_end_ : timeline_.time_of(ti);
+  const double t_new = ti == time::kTimelineEnd ? run_.segment_end : timeline_.time_of(ti);
   const double dt = t_new - t_old;
   // Comoving (numerics.md 7.2): dx = w D(a_old, a_new), and the predicted velocity of an
   // inactive particle gains g_c K_g; otherwise both factors are dt.
@@ -80,7 +81,7 @@ void Simulation::drift_to(IntTime ti) {
   // TreePM: the synchronised velocities gain the long-range force too; a scheme that drifts
   // with them adds the PM kick paid beyond now, as the drift velocity `vel` holds it.
   const bool with_pm = particles_.with_pm;
-  const double pm_ahead = with_pm ? gravity_kick_factor(ti_current_, pm_ti_paid_) : 0.0;
+  const double pm_ahead = with_pm ? gravity_kick_factor(run_.ti_current, run_.pm_ti_paid) : 0.0;
   const std::size_t n_gas = particles_.n_gas();
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     Vec3& x = particles_.pos[i];
@@ -130,7 +131,7 @@ void Simulation::drift_to(IntTime ti) {
       for (int d = 0; d < 3; ++d)
         particles_.vel_pred[i][d] +=
             (particles_.acc_grav[i][d] + (with_pm ? particles_.acc_pm[i][d] : 0.0)) * dt_kick;
-  ti_current_ = ti;
+  run_.ti_current = ti;
 }
 
 void Simulation::update_domain() {
@@ -140,7 +141,7 @@ void Simulation::update_domain() {
   // loops find them by the ranks' actual extents) and keep their order, which the tree needs.
   if (keep_gravity_tree()) {
     r = decomposition_.balance(comm_, particles_);
-    logs_->domain(step_, current_time(), r.count_imbalance, r.cost_imbalance);
+    logs_->domain(run_.step, current_time(), r.count_imbalance, r.cost_imbalance);
     return;
   }
   grav_tree_.clear();  // the exchange re-sorts the store
@@ -157,11 +158,11 @@ void Simulation::update_domain() {
   if (first || (test_balance && decomposition_.needs_rebalance(comm_, particles_))) {
     r = decomposition_.decompose(comm_, box_, particles_);
     if (!first)
-      log::info("DOMAIN: new decomposition at step " + std::to_string(step_) + " (max/mean cost " +
-                std::to_string(r.cost_imbalance) + " after it)");
+      log::info("DOMAIN: new decomposition at step " + std::to_string(run_.step) +
+                " (max/mean cost " + std::to_string(r.cost_imbalance) + " after it)");
   } else
     r = decomposition_.exchange_after_drift(comm_, particles_);
-  logs_->domain(step_, current_time(), r.count_imbalance, r.cost_imbalance);
+  logs_->domain(run_.step, current_time(), r.count_imbalance, r.cost_imbalance);
 }
 
 std::vector<std::size_t> Simulation::active_gas() const {
@@ -178,9 +179,9 @@ void Simulation::compute_density() {
   opts.max_num_ngb_deviation = density_settings_.max_num_ngb_deviation;
   opts.max_hsml = density_settings_.max_hsml;
   opts.min_hsml = density_settings_.min_gas_hsml;
-  opts.guess_hsml = !has_smoothing_lengths_;
+  opts.guess_hsml = !run_.has_smoothing_lengths;
   scheme_.density_options(opts);
-  if (!gas_initialised_) {  // sound speeds from u for the first signal speeds
+  if (!run_.gas_initialised) {  // sound speeds from u for the first signal speeds
     particles_.vel_pred = particles_.vel;
     for (std::size_t i = 0; i < particles_.n_gas(); ++i)
       particles_.sound_speed[i] = scheme_.eos().sound_speed_from_u(particles_.u[i]);
@@ -193,35 +194,35 @@ void Simulation::compute_density() {
     log::warning("DENSITY: " + std::to_string(st.at_limit) +
                  " particle(s) stopped at the "
                  "smoothing-length limit (MaxHsml or half the periodic box) with N != DesNumNgb");
-  has_smoothing_lengths_ = true;
+  run_.has_smoothing_lengths = true;
   log::ScopedTimer t(timers_, kHydro);
-  const bool first_call = !gas_initialised_;
+  const bool first_call = !run_.gas_initialised;
   if (first_call) {
     scheme_.init_gas(particles_, active, expansion());
-    gas_initialised_ = true;
+    run_.gas_initialised = true;
   }
-  const hydro::LoopTimes lt =
-      scheme_.after_density(comm_, box_, particles_, active, sync_point(ti_current_), first_call);
+  const hydro::LoopTimes lt = scheme_.after_density(comm_, box_, particles_, active,
+                                                    sync_point(run_.ti_current), first_call);
   timers_.add(kTreeBuild, lt.tree_seconds);
   for (std::size_t i = particles_.n_gas(); i < particles_.size(); ++i) particles_.cost[i] = 1;
 }
 
 void Simulation::assign_time_steps() {
   log::ScopedTimer t(timers_, kTimeline);
-  const bool segment_end = ti_current_ == stop_tick();
+  const bool segment_end = run_.ti_current == time::kTimelineEnd;
   const hydro::WakeUpSettings& wake = scheme_.wake();
   const bool limiter = wake.wake_factor > 0;
   // TreePM: a new PM step where one ends; no particle step is longer, so every PM step ends at
   // a tick where all particles are synchronised (GADGET-2's PM_Ti_endstep, numerics.md 6.3).
   if (pm_due()) {
-    pm_ti_begin_ = ti_current_;
-    pm_ti_end_ = ti_current_ + pm_step_ticks();
+    run_.pm_ti_begin = run_.ti_current;
+    run_.pm_ti_end = run_.ti_current + pm_step_ticks();
   }
-  const int pm_bin = pm_ ? time::bin_of_step(pm_ti_end_ - pm_ti_begin_) : 64;
+  const int pm_bin = pm_ ? time::bin_of_step(run_.pm_ti_end - run_.pm_ti_begin) : 64;
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     if (!is_active(i)) continue;
     if (segment_end) {  // no new step in this segment: the pairs pay their arrears only
-      particles_.ti_end_new[i] = ti_current_;
+      particles_.ti_end_new[i] = run_.ti_current;
       continue;
     }
     double dt = settings_.max_size_timestep;
@@ -270,18 +271,13 @@ void Simulation::assign_time_steps() {
     // SWIFT's neighbour bin rule: at most max_bin_delta bins above the smallest neighbour.
     if (gas && limiter && particles_.min_ngb_bin[i] > 0)
       bin = std::min(bin, particles_.min_ngb_bin[i] + wake.max_bin_delta);
-    bin = time::Timeline::aligned_bin(ti_current_, std::max(std::min(bin, pm_bin), 1));
-    // A run limit moved the next full sync point before the segment's end: no step may cross it
-    // (stop_tick() is a multiple of every bin up to the largest step, so all land on it).
-    while (stop_tick() < time::kTimelineEnd && bin > 1 &&
-           ti_current_ + (IntTime(1) << bin) > stop_tick())
-      --bin;
-    particles_.ti_end_new[i] = ti_current_ + (IntTime(1) << bin);
+    bin = time::Timeline::aligned_bin(run_.ti_current, std::max(std::min(bin, pm_bin), 1));
+    particles_.ti_end_new[i] = run_.ti_current + (IntTime(1) << bin);
   }
 }
 
 void Simulation::compute_hydro_forces() {
-  wake_ups_ = 0;
+  run_.wake_ups = 0;
   // What an active particle paid beyond now belongs to its last step: every force of this sync
   // point prepays its new step afresh (mode C, numerics.md 5.4), for every type.
   for (std::size_t i = 0; i < particles_.size(); ++i)
@@ -290,7 +286,7 @@ void Simulation::compute_hydro_forces() {
   if (comm_.sum(static_cast<long long>(particles_.n_gas())) == 0) return;
   // The next sync point: a woken particle ends its step there (GIZMO's choice, numerics 5.5).
   const IntTime next = earliest_step_end(true);
-  hydro::SyncPoint sp = sync_point(ti_current_);
+  hydro::SyncPoint sp = sync_point(run_.ti_current);
   sp.next_sync = next;
   const hydro::LoopTimes lt = scheme_.compute_forces(comm_, box_, particles_, active, sp);
   timers_.add(kTreeBuild, lt.tree_seconds);
@@ -299,13 +295,13 @@ void Simulation::compute_hydro_forces() {
   long long woken = 0;
   for (std::size_t j = 0; j < particles_.n_gas(); ++j) {
     if (particles_.wake_flag[j] && !is_active(j) && particles_.ti_end[j] > next) {
-      particles_.ti_wake[j] = ti_current_;
+      particles_.ti_wake[j] = run_.ti_current;
       particles_.ti_end[j] = next;
       ++woken;
     }
     particles_.wake_flag[j] = 0;
   }
-  wake_ups_ = comm_.sum(woken);
+  run_.wake_ups = comm_.sum(woken);
 }
 
 void Simulation::hold_frozen() {
@@ -322,7 +318,7 @@ void Simulation::hold_frozen() {
     if (particles_.with_pm) particles_.acc_pm[i] = {0, 0, 0};
     if (i < particles_.n_gas()) particles_.acc_hydro[i] = {0, 0, 0};
   }
-  frozen_work_ += comm_.ordered_sum(absorbed);
+  run_.frozen_work += comm_.ordered_sum(absorbed);
 }
 
 void Simulation::finish_step() {
@@ -350,12 +346,12 @@ void Simulation::finish_step() {
       }
     }
     if (particles_.with_pm) {  // less the long-range kick paid beyond now (kick())
-      const double ahead = gravity_kick_factor(ti_current_, pm_ti_paid_);
+      const double ahead = gravity_kick_factor(run_.ti_current, run_.pm_ti_paid);
       for (int d = 0; d < 3; ++d) particles_.vel_pred[i][d] -= particles_.acc_pm[i][d] * ahead;
     }
     particles_.time_bin[i] =
-        static_cast<std::int8_t>(time::bin_of_step(particles_.ti_end_new[i] - ti_current_));
-    particles_.ti_begin[i] = ti_current_;
+        static_cast<std::int8_t>(time::bin_of_step(particles_.ti_end_new[i] - run_.ti_current));
+    particles_.ti_begin[i] = run_.ti_current;
     particles_.ti_end[i] = particles_.ti_end_new[i];
     particles_.ti_wake[i] = -1;
   }
@@ -388,7 +384,7 @@ void Simulation::apply_energy_floor() {
   const double u_min = settings_.u_floor;
   double sums[2] = {0, 0};  // events, energy added
   for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
-    if (particles_.ti_begin[i] != ti_current_ || particles_.u[i] >= u_min) continue;
+    if (particles_.ti_begin[i] != run_.ti_current || particles_.u[i] >= u_min) continue;
     const double du = u_min - particles_.u[i];
     set_synchronised_u(i, u_min);
     sums[0] += 1;
@@ -396,12 +392,12 @@ void Simulation::apply_energy_floor() {
   }
   comm_.allreduce(sums, 2, mpi::Op::Sum);
   if (sums[0] == 0) return;
-  floor_events_ += static_cast<long long>(sums[0]);
-  floor_energy_ += sums[1];
+  run_.floor_events += static_cast<long long>(sums[0]);
+  run_.floor_energy += sums[1];
   log::info("FLOOR: " + std::to_string(static_cast<long long>(sums[0])) +
             " particle(s) raised to u_min = " + log::format_g(u_min, 17) + ", energy added " +
-            log::format_g(sums[1], 17) + " (run: " + std::to_string(floor_events_) +
-            " events, energy " + log::format_g(floor_energy_, 17) + ")");
+            log::format_g(sums[1], 17) + " (run: " + std::to_string(run_.floor_events) +
+            " events, energy " + log::format_g(run_.floor_energy, 17) + ")");
 }
 
 }  // namespace gadfly

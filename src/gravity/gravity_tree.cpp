@@ -295,6 +295,20 @@ double GravityTree::build(const mpi::Communicator& comm, const particles::Partic
   return seconds_since(t0);
 }
 
+double GravityTree::rebuild(const mpi::Communicator& comm, const particles::ParticleStore& p,
+                            const std::vector<double>& h_soft, const std::vector<double>* xi,
+                            const TreeSettings& s, const TreeTopology& topology) {
+  const auto t0 = std::chrono::steady_clock::now();
+  tree_.reset();
+  tree_ = std::make_unique<detail::Tree>(comm, p, h_soft, xi, s, &topology);
+  return seconds_since(t0);
+}
+
+TreeTopology GravityTree::topology() const {
+  if (!tree_) GADFLY_FATAL("gravity tree topology before any build");
+  return tree_->topology();
+}
+
 double GravityTree::refresh(const particles::ParticleStore& p, const std::vector<double>& h_soft,
                             const std::vector<double>* xi) {
   if (!tree_) GADFLY_FATAL("gravity tree refresh before any build");

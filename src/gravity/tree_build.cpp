@@ -27,11 +27,14 @@ void Tree::build_cube(const particles::ParticleStore& p) {
 }
 
 void Tree::sort_local(const particles::ParticleStore& p, const std::vector<double>& h_soft,
-                      const std::vector<double>* xi) {
+                      const std::vector<double>* xi, const std::vector<std::uint64_t>* keys) {
+  if (keys && keys->size() != p.size())
+    GADFLY_FATAL("gravity tree rebuild: the saved topology holds another number of particles");
   std::vector<Source> unsorted(p.size());
   for (std::size_t i = 0; i < p.size(); ++i)
-    unsorted[i] = {
-        p.pos[i], p.mass[i], h_soft[i], xi ? (*xi)[i] : -1.0, p.id[i], cube_.key_of(p.pos[i])};
+    unsorted[i] = {p.pos[i],  p.mass[i],
+                   h_soft[i], xi ? (*xi)[i] : -1.0,
+                   p.id[i],   keys ? (*keys)[i] : cube_.key_of(p.pos[i])};
   // (key, ID): the same order on any number of ranks.
   order_.resize(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) order_[i] = std::uint32_t(i);

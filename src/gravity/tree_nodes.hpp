@@ -206,12 +206,19 @@ struct Result {
 class Tree {
  public:
   /// Build over all particles on all ranks (collective).
+  /// Build over all particles on all ranks (collective); with a topology, on its cube and keys.
   Tree(const mpi::Communicator& comm, const particles::ParticleStore& p,
-       const std::vector<double>& h_soft, const std::vector<double>* xi, const TreeSettings& s)
+       const std::vector<double>& h_soft, const std::vector<double>* xi, const TreeSettings& s,
+       const TreeTopology* topology = nullptr)
       : comm_(comm), s_(s) {
     update_short_range();
-    build_cube(p);
-    sort_local(p, h_soft, xi);
+    if (topology) {
+      cube_.lo = topology->lo;
+      cube_.side = topology->side;
+    } else {
+      build_cube(p);
+    }
+    sort_local(p, h_soft, xi, topology ? &topology->keys : nullptr);
     refine_top();
     build_local_roots();
     share_leaves_and_roots(false);
@@ -245,7 +252,17 @@ class Tree {
  private:
   void build_cube(const particles::ParticleStore& p);
   void sort_local(const particles::ParticleStore& p, const std::vector<double>& h_soft,
-                  const std::vector<double>* xi);
+                  const std::vector<double>* xi, const std::vector<std::uint64_t>* keys);
+
+ public:
+  /// The cube and the local keys in store order.
+  TreeTopology topology() const {
+    TreeTopology t{cube_.lo, cube_.side, std::vector<std::uint64_t>(local_.size())};
+    for (std::size_t k = 0; k < local_.size(); ++k) t.keys[order_[k]] = local_[k].key;
+    return t;
+  }
+
+ private:
   std::pair<std::uint32_t, std::uint32_t> local_range(int level, std::uint64_t prefix) const {
     return key_range(local_, level, prefix);
   }

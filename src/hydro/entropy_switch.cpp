@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "gadfly/base/pod_bytes.hpp"
 #include "gadfly/base/types.hpp"
 #include "gadfly/log/logger.hpp"
 
@@ -66,6 +67,25 @@ void EntropySwitch::report_run() const {
                 "changed by %.6e",
                 (unsigned long long)run_count_, run_energy_);
   log::info(buf);
+}
+
+std::string EntropySwitch::run_totals() const {
+  struct Totals {
+    std::uint64_t count;
+    double energy;
+  };
+  return pod_bytes(Totals{run_count_, run_energy_});
+}
+
+bool EntropySwitch::restore_run_totals(const std::string& bytes) {
+  struct Totals {
+    std::uint64_t count;
+    double energy;
+  } t;
+  if (!from_pod_bytes(bytes, t)) return false;
+  run_count_ = t.count;
+  run_energy_ = t.energy;
+  return true;
 }
 
 }  // namespace gadfly::hydro

@@ -154,6 +154,24 @@ H5Handle open_group(hid_t loc, const std::string& name) {
   return H5Handle(g, H5Gclose);
 }
 
+std::vector<std::string> child_names(hid_t group) {
+  silence_hdf5_errors();
+  H5G_info_t info;
+  if (H5Gget_info(group, &info) < 0) fail("cannot list a group");
+  std::vector<std::string> names;
+  for (hsize_t k = 0; k < info.nlinks; ++k) {
+    const ssize_t len =
+        H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
+    if (len < 0) fail("cannot read a link name");
+    std::string name(std::size_t(len) + 1, '\0');
+    H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, k, name.data(), name.size(),
+                       H5P_DEFAULT);
+    name.resize(std::size_t(len));
+    names.push_back(name);
+  }
+  return names;
+}
+
 H5Handle create_group(hid_t loc, const std::string& name) {
   silence_hdf5_errors();
   hid_t g = H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);

@@ -1,4 +1,4 @@
-// The particle part of restart files: every named column of the store, one file per rank.
+// Restart files: every named column of the store and the run's record, one file per rank.
 #include "gadfly/io/restart_file.hpp"
 
 #include <cstdint>
@@ -89,10 +89,80 @@ void read_column(hid_t group, const char* name, Column& column, std::size_t rows
     h5::read_rows(d.get(), hdf5_types<S>().first, column.data(), 0, rows, E::components);
 }
 
+template <class S>
+void write_array(hid_t group, const std::string& name, const std::vector<S>& v) {
+  const auto [native, file] = hdf5_types<S>();
+  h5::H5Handle d = h5::create_dataset(group, name, file, v.size(), 1);
+  if (!v.empty()) h5::write_rows(d.get(), native, v.data(), 0, v.size(), 1);
+}
+
+template <class S>
+std::vector<S> read_array(hid_t group, const std::string& name, const h5::ObjectShape& shape) {
+  std::vector<S> v(shape.elements());
+  h5::H5Handle d = h5::open_dataset(group, name);
+  if (!v.empty()) h5::read_rows(d.get(), hdf5_types<S>().first, v.data(), 0, v.size(), 1);
+  return v;
+}
+
+void write_record(hid_t file, const RunRecord& run) {
+  h5::H5Handle g = h5::create_group(file, "Run");
+  for (const auto& [name, v] : run.reals) write_array(g.get(), name, v);
+  for (const auto& [name, v] : run.integers) write_array(g.get(), name, v);
+  for (const auto& [name, text] : run.texts)
+    write_array(g.get(), name, std::vector<std::int8_t>(text.begin(), text.end()));
+}
+
+// The dataset's element type says which kind of array it is: f64, i64 or i8 (a text).
+void read_record(hid_t file, RunRecord& run, const std::string& where) {
+  if (!h5::has_object(file, "Run")) throw InputError(where + ": group 'Run' is missing");
+  h5::H5Handle g = h5::open_group(file, "Run");
+  for (const std::string& name : h5::child_names(g.get())) {
+    h5::ObjectShape shape;
+    {
+      h5::H5Handle d = h5::open_dataset(g.get(), name);
+      shape = h5::dataset_shape(d.get());
+    }
+    if (shape.dims.size() != 1)
+      throw InputError(where + ": Run/" + name + " is not a one-dimensional array");
+    if (shape.type_class == H5T_FLOAT && shape.type_size == 8)
+      run.reals[name] = read_array<double>(g.get(), name, shape);
+    else if (shape.type_class == H5T_INTEGER && shape.type_size == 8 && shape.is_signed)
+      run.integers[name] = read_array<std::int64_t>(g.get(), name, shape);
+    else if (shape.type_class == H5T_INTEGER && shape.type_size == 1) {
+      const std::vector<std::int8_t> bytes = read_array<std::int8_t>(g.get(), name, shape);
+      run.texts[name].assign(bytes.begin(), bytes.end());
+    } else
+      throw InputError(where + ": Run/" + name +
+                       " has an element type other than 8-byte floats, 8-byte signed integers "
+                       "or bytes");
+  }
+}
+
+template <class Map>
+const typename Map::mapped_type& find_in(const Map& m, const std::string& name,
+                                         const std::string& where) {
+  const auto it = m.find(name);
+  if (it == m.end())
+    throw InputError(where + ": Run/" + name + " is missing (written by another version?)");
+  return it->second;
+}
+
 }  // namespace
 
-void write_restart_particles(const std::string& path, particles::ParticleStore& p,
-                             const RestartOrigin& origin) {
+const std::vector<double>& RunRecord::real(const std::string& name,
+                                           const std::string& where) const {
+  return find_in(reals, name, where);
+}
+const std::vector<std::int64_t>& RunRecord::integer(const std::string& name,
+                                                    const std::string& where) const {
+  return find_in(integers, name, where);
+}
+const std::string& RunRecord::text(const std::string& name, const std::string& where) const {
+  return find_in(texts, name, where);
+}
+
+void write_restart_file(const std::string& path, particles::ParticleStore& p,
+                        const RestartOrigin& origin, const RunRecord& run) {
   const std::string tmp = temporary_path(path);
   try {
     h5::H5Handle file = h5::create_file(tmp);
@@ -109,6 +179,7 @@ void write_restart_particles(const std::string& path, particles::ParticleStore& 
       h5::H5Handle gas = h5::create_group(file.get(), "Gas");
       p.for_each_gas_column([&](const char* name, auto& c) { write_column(gas.get(), name, c); });
     }
+    write_record(file.get(), run);
     h5::write_attribute(file.get(), "Complete", 1);  // the last write: the file is whole
     h5::close_file(file, tmp);
   } catch (const h5::H5Error& e) {
@@ -118,7 +189,8 @@ void write_restart_particles(const std::string& path, particles::ParticleStore& 
   rename_into_place(tmp, path);
 }
 
-RestartOrigin read_restart_particles(const std::string& path, particles::ParticleStore& p) {
+RestartOrigin read_restart_file(const std::string& path, particles::ParticleStore& p,
+                                RunRecord* run) {
   const std::string where = "restart file '" + path + "'";
   if (!fs::exists(path)) throw InputError(where + " does not exist");
   if (!h5::is_hdf5_file(path)) throw InputError(where + " is not an HDF5 file");
@@ -153,6 +225,7 @@ RestartOrigin read_restart_particles(const std::string& path, particles::Particl
     p.for_each_gas_column([&](const char* name, auto& c) {
       read_column(gas.get(), name, c, std::size_t(n_gas), where);
     });
+    if (run) read_record(file.get(), *run, where);
     return origin;
   } catch (const h5::H5Error& e) {
     throw InputError(where + ": " + e.what());

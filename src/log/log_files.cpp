@@ -1,27 +1,46 @@
 #include "gadfly/log/log_files.hpp"
 
 #include <cstdio>
+#include <filesystem>
 
 #include "gadfly/base/error.hpp"
 
 namespace gadfly::log {
 namespace {
-std::ofstream open_log(const std::string& dir, const char* name) {
-  std::ofstream f(dir + "/" + name, std::ios::trunc);
-  if (!f) throw InputError(dir + "/" + name + ": cannot open log file for writing");
+constexpr std::array<const char*, 5> kNames = {"info.txt", "cpu.txt", "domain.txt", "timebins.txt",
+                                               "energy.txt"};
+
+std::ofstream open_log(const std::string& dir, const char* name, const std::int64_t* resume) {
+  const std::string path = dir + "/" + name;
+  if (resume) {  // cut back to the length at the restart point, then append
+    std::error_code ec;
+    if (!std::filesystem::exists(path) ||
+        std::filesystem::file_size(path) < std::uintmax_t(*resume))
+      throw InputError(
+          path + ": log file missing or shorter (" +
+          std::to_string(std::filesystem::exists(path) ? std::filesystem::file_size(path) : 0) +
+          " bytes) than when the restart files were written (" + std::to_string(*resume) +
+          " bytes)");
+    std::filesystem::resize_file(path, std::uintmax_t(*resume), ec);
+    if (ec) throw InputError(path + ": cannot cut the log file back: " + ec.message());
+  }
+  std::ofstream f(path, resume ? std::ios::app : std::ios::trunc);
+  if (!f) throw InputError(path + ": cannot open log file for writing");
   return f;
 }
 }  // namespace
 
 LogFiles::LogFiles(const std::string& output_dir, bool is_root, const Timers& timers,
-                   double flush_interval)
+                   double flush_interval, const std::vector<std::int64_t>* resume)
     : root_(is_root), flush_interval_(flush_interval), last_flush_(wall_seconds()) {
   if (!root_) return;
-  info_ = open_log(output_dir, "info.txt");
-  cpu_ = open_log(output_dir, "cpu.txt");
-  domain_ = open_log(output_dir, "domain.txt");
-  timebins_ = open_log(output_dir, "timebins.txt");
-  energy_ = open_log(output_dir, "energy.txt");
+  if (resume && resume->size() != kNames.size())
+    throw InputError(output_dir + ": the restart files hold " + std::to_string(resume->size()) +
+                     " log lengths, expected " + std::to_string(kNames.size()));
+  const auto f = files();
+  for (std::size_t k = 0; k < kNames.size(); ++k)
+    *f[k] = open_log(output_dir, kNames[k], resume ? &(*resume)[k] : nullptr);
+  if (resume) return;  // the headers are there already
   timebins_ << "# per sync point: a header line, then per occupied bin: bin, particles, gas, "
                "dt of the bin, active ('X' = active, '<' = highest active)\n";
   energy_ << "# time E_total E_kinetic E_thermal p_x p_y p_z mass E_potential";
@@ -33,10 +52,21 @@ LogFiles::LogFiles(const std::string& output_dir, bool is_root, const Timers& ti
   domain_ << "# Step Time max/mean(count) max/mean(cost)\n";
 }
 
+std::vector<std::int64_t> LogFiles::sizes() {
+  std::vector<std::int64_t> out(kNames.size(), 0);
+  if (!root_) return out;
+  const auto f = files();
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    f[k]->flush();
+    out[k] = static_cast<std::int64_t>(f[k]->tellp());
+  }
+  return out;
+}
+
 void LogFiles::flush_if_due() {
   const double now = wall_seconds();
   if (flush_interval_ > 0 && now - last_flush_ < flush_interval_) return;
-  for (std::ofstream* f : {&info_, &cpu_, &domain_, &timebins_, &energy_}) f->flush();
+  for (std::ofstream* f : files()) f->flush();
   last_flush_ = now;
 }
 

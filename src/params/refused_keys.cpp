@@ -23,9 +23,6 @@ const std::vector<std::pair<std::string_view, std::string_view>>& not_implemente
       {"Hubble",
        "gadfly derives H0 in internal units from the unit system (100 km/s/Mpc times "
        "UnitLength_in_cm / UnitVelocity_in_cm_per_s, with h-scaled units)"},
-      {"CpuTimeBetRestartFile",
-       "restart files are not written yet; TimeLimitCPU ends a run with "
-       "a final snapshot"},
   };
   return keys;
 }

@@ -600,9 +600,15 @@ std::vector<KeySpec> build_schema() {
           .def(1e9)
           .gt(0)
           .restart_ok()
-          .doc("wall-clock limit of this job in s: at 85 % of it (GADGET-4) the run goes on to "
-               "the next time all particles are synchronised, writes a final snapshot there and "
-               "stops with exit code 0"),
+          .doc("wall-clock limit of this job in s: at 85 % of it (GADGET-4) the run writes "
+               "restart files at the end of the current step and stops with exit code 0 "
+               "(resume with RestartFlag 1)"),
+      real("CpuTimeBetRestartFile", S::RunControl)
+          .def(3600)
+          .ge(0)
+          .restart_ok()
+          .doc("wall-clock seconds between restart files written while the run goes on (0 = "
+               "only at TimeLimitCPU and on a stop or restart file in OutputDir)"),
       real("FlushCpuTimeDiff", S::RunControl)
           .def(0)
           .ge(0)

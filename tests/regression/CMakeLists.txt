@@ -317,8 +317,8 @@ foreach(group params ics cmdline)
                     LABELS "regression;errors" ARGS --group ${group})
 endforeach()
 
-# 6. Run-control and thermal parameters act (InitGasTemp, MinEgySpec/MinGasTemp, TimeLimitCPU,
-#    MaxMemSize, ActivePartFracForNewDomainDecomp). The 1D cases use the mfm-1d executable
+# 6. Run-control and thermal parameters act (InitGasTemp, MinEgySpec/MinGasTemp, MaxMemSize,
+#    ActivePartFracForNewDomainDecomp; TimeLimitCPU in the restart tests below). The 1D cases use the mfm-1d executable
 #    (scripts/test.sh builds it): MFM conserves energy to round-off, which the checks rely on.
 set(GADFLY_RUNCONTROL_MFM1D ${CMAKE_SOURCE_DIR}/build/mfm-1d/gadfly)
 gadfly_regression(NAME regression.run_control.floor_sph SCRIPT run_control.py NP 2
@@ -327,10 +327,31 @@ foreach(case initgastemp maxmem)
   gadfly_regression(NAME regression.run_control.${case} SCRIPT run_control.py NP 2
                     ARGS --case ${case})
 endforeach()
-foreach(case floor timelimit activefrac)
+foreach(case floor activefrac)
   gadfly_regression(NAME regression.run_control.${case} SCRIPT run_control.py NP 2
                     EXE ${GADFLY_RUNCONTROL_MFM1D} ARGS --case ${case})
 endforeach()
+
+# Restart files (issue 13), tests/regression/restart.py: bitwise continuation from a stop file
+# and from a restart file, on 1 and 2 ranks, for an MFM Sedov blast with wake-ups, an SPH Evrard
+# collapse on a kept gravity tree and the comoving 2 x 16^3 TreePM box (~4, 4 and 50 s);
+# TimeLimitCPU (3 s in the default suite, 30 s slow); kill -9 at 20 points (~15 s).
+set(GADFLY_MFM3D ${CMAKE_SOURCE_DIR}/build/mfm/gadfly)
+foreach(np 1 2)
+  gadfly_regression(NAME regression.restart.sedov_mfm.np${np} SCRIPT restart.py NP ${np}
+                    EXE ${GADFLY_MFM3D} ARGS --setup sedov_mfm --np ${np})
+  gadfly_regression(NAME regression.restart.evrard_sph.np${np} SCRIPT restart.py NP ${np}
+                    ARGS --setup evrard_sph --np ${np})
+  gadfly_regression(NAME regression.restart.lcdm_treepm.np${np} SCRIPT restart.py NP ${np}
+                    TIMEOUT 900 ARGS --setup lcdm_treepm --np ${np})
+endforeach()
+gadfly_regression(NAME regression.restart.timelimit SCRIPT restart.py NP 2 EXE ${GADFLY_MFM3D}
+                  ARGS --case timelimit --setup sedov_mfm --sedov-n 32 --limit 3)
+gadfly_regression(NAME regression.restart.timelimit30 SCRIPT restart.py NP 2 EXE ${GADFLY_MFM3D}
+                  TIMEOUT 900 LABELS "regression;slow"
+                  ARGS --case timelimit --setup sedov_mfm --sedov-n 56 --limit 30)
+gadfly_regression(NAME regression.restart.kill SCRIPT restart.py NP 2 EXE ${GADFLY_MFM3D}
+                  TIMEOUT 600 ARGS --case kill --setup sedov_mfm --sedov-n 24 --kills 20)
 
 # 7. Snapshot formats (yt, pynbody, h5py profile, multi-file, output list): tests/formats.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/../formats/CMakeLists.txt)

@@ -12,10 +12,6 @@ Cases (--case):
                the total energy changes by exactly the energy the floor reports (the MFM exchange
                conserves to round-off, so the floor is the only source). MinGasTemp for the same
                u_min (neutral mu) gives the same floor and the same run.
-  timelimit    1D MFM Sod tube with TimeMax far away and TimeLimitCPU 2 s: the run stops with
-               exit 0 after 85 % of the limit, at a time where every particle is synchronised,
-               with a final snapshot there; its energy equals E(0) to round-off (a snapshot of
-               unsynchronised particles would carry their prepaid half-kicks).
   maxmem       MaxMemSize 1 (MB): the run stops after its first step with one message naming
                the key, exit status non-zero.
   activefrac   1D MFM Sod tube on 2 ranks with DomainImbalanceTolerance 1 (rebalance at any
@@ -179,49 +175,6 @@ def case_floor_sph(args, c: Checker) -> None:
     floor_run(c, Runner(args), work, "SPH MinEgySpec", ic, 1.35, 1e-12, MinEgySpec=1.35)
 
 
-def case_timelimit(args, c: Checker) -> None:
-    work, ic = sod_ics_1d(args)
-    runner = Runner(args)
-    limit = 2.0
-    r, out, wall = run(runner, 2, os.path.join(work, "run"),
-                       sod_params(ic, 1e4, TimeLimitCPU=limit, TimeBetStatistics=1e4))
-    c.check(r.returncode == 0, f"exit status {r.returncode} == 0")
-    m = re.search(r"^END: stopped by TimeLimitCPU at time (\S+)", r.stdout, re.M)
-    c.check("TIMELIMIT:" in r.stdout and m is not None, "TIMELIMIT and END lines on stdout")
-    if m is None:
-        return
-    t_stop = float(m.group(1))
-    snaps = snapshots(out)
-    with h5py.File(snaps[-1], "r") as f:
-        t_snap = float(f["Header"].attrs["Time"])
-        g = f["PartType0"]
-        m_, v, u = g["Masses"][:], g["Velocities"][:], g["InternalEnergy"][:]
-    c.figure(f"stopped at t = {t_stop:.6g} after {wall:.1f} s wall (limit {limit} s); "
-             f"last snapshot {os.path.basename(snaps[-1])} at t = {t_snap:.6g}")
-    c.check(0 < t_snap < 1e4 and abs(t_snap - t_stop) <= 1e-9 * t_stop,
-            f"the last snapshot is at the stop time {t_snap:.6g}")
-    # 85 % of the limit plus the steps to the next full sync and the snapshot: seconds at most;
-    # 60 s bounds a loaded CI machine and still fails a run that ignores the limit (TimeMax 1e4
-    # needs 1e6 steps).
-    c.check(wall < 60, f"the run ended after {wall:.1f} s < 60 s")
-    e = energy_rows(out)
-    row = np.argmin(np.abs(e[:, 0] - t_stop))
-    rel = abs(e[row, 1] - e[0, 1]) / abs(e[0, 1])
-    c.figure(f"energy.txt at the stop: t = {e[row, 0]:.6g}, |E - E(0)| / E(0) = {rel:.2e}")
-    # Synchronised state at an all-active tick: MFM round-off (an unsynchronised row is off by
-    # the prepaid half-kicks, ~1e-5 here).
-    c.check(abs(e[row, 0] - t_stop) <= 1e-9 * t_stop and rel < 1e-10,
-            f"energy at the stop time equals E(0) to {rel:.2e} < 1e-10")
-    with h5py.File(ic + ".hdf5", "r") as f:
-        g = f["PartType0"]
-        e0 = float(np.sum(g["Masses"][:] * (g["InternalEnergy"][:] +
-                                            0.5 * np.sum(g["Velocities"][:] ** 2, axis=1))))
-    e_snap = float(np.sum(m_ * (u + 0.5 * np.sum(v.astype(float) ** 2, axis=1))))
-    rel_snap = abs(e_snap - e0) / e0
-    # Double-precision snapshot columns: round-off, as energy.txt.
-    c.check(rel_snap < 1e-10, f"snapshot energy equals the ICs' to {rel_snap:.2e} < 1e-10")
-
-
 def case_maxmem(args, c: Checker) -> None:
     from gadfly_ics import lattice_ics, write_ics
     work = fresh_dir(args.workdir)
@@ -255,7 +208,6 @@ def case_activefrac(args, c: Checker) -> None:
 
 
 CASES = {"initgastemp": case_initgastemp, "floor": case_floor, "floor_sph": case_floor_sph,
-         "timelimit": case_timelimit,
          "maxmem": case_maxmem, "activefrac": case_activefrac}
 
 

@@ -410,9 +410,6 @@ TEST(ParamsParse, KeysNotImplementedYetRefusedByName) {
             "run.param:5: key 'ICVelocitiesArePeculiar' is 1 but ComovingIntegrationOn is 0: the "
             "velocity convention is that of comoving ICs; expected ComovingIntegrationOn 1 or no "
             "such line");
-  EXPECT_EQ(only_error(parse(kMinimal + "CpuTimeBetRestartFile 3600\n")),
-            "run.param:5: key 'CpuTimeBetRestartFile': not implemented yet (restart files are not "
-            "written yet; TimeLimitCPU ends a run with a final snapshot); remove the line");
   for (const char* key : {"ErrTolThetaMax", "MinGasHsmlFractional", "Hubble"}) {
     const std::string e = only_error(parse(kMinimal + key + " 1\n"));
     EXPECT_NE(e.find(std::string("key '") + key + "': not implemented yet ("), std::string::npos)

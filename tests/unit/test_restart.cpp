@@ -15,15 +15,16 @@
 
 #include "expect_contains.hpp"
 #include "gadfly/base/error.hpp"
+#include "gadfly/core/run_state.hpp"
 #include "gadfly/io/restart_file.hpp"
 #include "gadfly/io/snapshot_writer.hpp"
 #include "gadfly/mpi/communicator.hpp"
 
 namespace fs = std::filesystem;
 using gadfly::InputError;
-using gadfly::io::read_restart_particles;
+using gadfly::io::read_restart_file;
 using gadfly::io::RestartOrigin;
-using gadfly::io::write_restart_particles;
+using gadfly::io::write_restart_file;
 using gadfly::mpi::Communicator;
 using gadfly::particles::ParticleStore;
 
@@ -83,7 +84,7 @@ class RestartTest : public ::testing::Test {
   }
   std::string read_error(ParticleStore& q) {
     try {
-      read_restart_particles(path, q);
+      read_restart_file(path, q);
     } catch (const InputError& e) {
       return e.what();
     }
@@ -96,12 +97,12 @@ class RestartTest : public ::testing::Test {
 TEST_F(RestartTest, RoundTripRestoresEveryColumnBitwise) {
   const std::size_t n = 37 + comm.rank(), n_gas = 20;  // ranks hold different counts
   ParticleStore p = filled_store(n, n_gas, comm.rank());
-  write_restart_particles(path, p, RestartOrigin{comm.rank(), comm.size()});
+  write_restart_file(path, p, RestartOrigin{comm.rank(), comm.size()});
   EXPECT_FALSE(fs::exists(dir + "/.restart." + std::to_string(comm.rank()) + ".hdf5.tmp"));
 
   ParticleStore q;
   q.with_pm = q.with_rho_sync = q.with_velocity_gradient = true;
-  const RestartOrigin origin = read_restart_particles(path, q);
+  const RestartOrigin origin = read_restart_file(path, q);
   EXPECT_EQ(origin.rank, comm.rank());
   EXPECT_EQ(origin.num_ranks, comm.size());
   ASSERT_EQ(q.size(), n);
@@ -112,6 +113,48 @@ TEST_F(RestartTest, RoundTripRestoresEveryColumnBitwise) {
     ASSERT_EQ(got.count(name), 1u) << name;
     EXPECT_TRUE(got.at(name) == bytes) << "column " << name << " differs after the round trip";
   }
+}
+
+TEST_F(RestartTest, RunRecordRoundTrip) {
+  // The run's record comes back with every array, empty ones and bytes outside ASCII included.
+  ParticleStore p = filled_store(5, 2, comm.rank());
+  gadfly::io::RunRecord run;
+  run.reals["Times"] = {0.25, -1e300, 3.0 + comm.rank()};
+  run.reals["Empty"] = {};
+  run.integers["Ticks"] = {std::int64_t(1) << 62, -7};
+  run.texts["Parameters"] = std::string("a\0b\xff\n", 5);
+  write_restart_file(path, p, RestartOrigin{}, run);
+  ParticleStore q;
+  q.with_pm = q.with_rho_sync = q.with_velocity_gradient = true;
+  gadfly::io::RunRecord back;
+  read_restart_file(path, q, &back);
+  EXPECT_EQ(back.reals, run.reals);
+  EXPECT_EQ(back.integers, run.integers);
+  EXPECT_EQ(back.texts, run.texts);
+  EXPECT_EQ(back.real("Times", path)[2], 3.0 + comm.rank());
+  EXPECT_CONTAINS(([&] {
+                    try {
+                      back.integer("Missing", path);
+                    } catch (const InputError& e) {
+                      return std::string(e.what());
+                    }
+                    return std::string();
+                  })(),
+                  "Run/Missing is missing");
+}
+
+TEST(RunState, EveryFieldIsVisited) {
+  // Restart files save what RunState::for_each_field visits; every field is 8 bytes, so a field
+  // added to the struct but not to the visitor fails here (as would a field of another size).
+  gadfly::RunState s;
+  std::size_t bytes = 0, fields = 0;
+  s.for_each_field([&](const char*, auto& v) {
+    static_assert(sizeof(v) == 8, "RunState holds 8-byte fields only");
+    bytes += sizeof(v);
+    ++fields;
+  });
+  EXPECT_EQ(bytes, sizeof(gadfly::RunState));
+  EXPECT_GT(fields, 20u);
 }
 
 TEST_F(RestartTest, EveryColumnOfTheStoreIsIterated) {
@@ -131,11 +174,11 @@ TEST_F(RestartTest, EveryColumnOfTheStoreIsIterated) {
 
 TEST_F(RestartTest, ARewriteReplacesTheFileWhole) {
   ParticleStore a = filled_store(10, 4, 1), b = filled_store(12, 5, 2);
-  write_restart_particles(path, a, RestartOrigin{});
-  write_restart_particles(path, b, RestartOrigin{});
+  write_restart_file(path, a, RestartOrigin{});
+  write_restart_file(path, b, RestartOrigin{});
   ParticleStore q;
   q.with_pm = q.with_rho_sync = q.with_velocity_gradient = true;
-  read_restart_particles(path, q);
+  read_restart_file(path, q);
   EXPECT_EQ(q.size(), 12u);
   EXPECT_TRUE(column_bytes(q) == column_bytes(b));
 }
@@ -149,12 +192,12 @@ TEST_F(RestartTest, DamagedAndForeignFilesAreRefusedByName) {
   std::ofstream(path) << "not a restart file\n";
   EXPECT_CONTAINS(read_error(q), "is not an HDF5 file");
 
-  write_restart_particles(path, p, RestartOrigin{});
+  write_restart_file(path, p, RestartOrigin{});
   edit_file([](hid_t f) { H5Adelete(f, "Complete"); });  // as if the writer died before the end
   EXPECT_CONTAINS(read_error(q), "is incomplete");
   EXPECT_CONTAINS(read_error(q), path);
 
-  write_restart_particles(path, p, RestartOrigin{});
+  write_restart_file(path, p, RestartOrigin{});
   edit_file([](hid_t f) {
     const int v = gadfly::io::kRestartFormatVersion + 1;
     const hid_t a = H5Aopen(f, "FormatVersion", H5P_DEFAULT);
@@ -163,11 +206,11 @@ TEST_F(RestartTest, DamagedAndForeignFilesAreRefusedByName) {
   });
   EXPECT_CONTAINS(read_error(q), "format version");
 
-  write_restart_particles(path, p, RestartOrigin{});
+  write_restart_file(path, p, RestartOrigin{});
   edit_file([](hid_t f) { H5Ldelete(f, "Particles/vel", H5P_DEFAULT); });
   EXPECT_CONTAINS(read_error(q), "column 'vel' is missing");
 
-  write_restart_particles(path, p, RestartOrigin{});
+  write_restart_file(path, p, RestartOrigin{});
   ParticleStore no_pm;  // a run without TreePM holds no acc_pm / potential_pm
   no_pm.with_rho_sync = no_pm.with_velocity_gradient = true;
   EXPECT_CONTAINS(read_error(no_pm), "column sets");
@@ -176,7 +219,7 @@ TEST_F(RestartTest, DamagedAndForeignFilesAreRefusedByName) {
 
 TEST_F(RestartTest, AnUnwritableFolderIsAnOutputError) {
   ParticleStore p = filled_store(5, 2, 0);
-  EXPECT_THROW(write_restart_particles(dir + "/no/such/folder/restart.0.hdf5", p, RestartOrigin{}),
+  EXPECT_THROW(write_restart_file(dir + "/no/such/folder/restart.0.hdf5", p, RestartOrigin{}),
                gadfly::io::OutputError);
 }
 

@@ -55,6 +55,7 @@ struct RunSettings {
   double pm_max_rms_displacement = 0.25;  ///< MaxRMSDisplacementFac (the PM step)
   bool ic_velocities_peculiar = false;    ///< ICVelocitiesArePeculiar (comoving ICs)
   double time_limit_cpu = 1e9;            ///< TimeLimitCPU, s
+  double cpu_time_bet_restart_file = 0;   ///< CpuTimeBetRestartFile, s (0: none in between)
   double flush_cpu_time_diff = 0;         ///< FlushCpuTimeDiff, s
   long long max_mem_size_mb = 0;          ///< MaxMemSize per rank (0 = no limit)
   double init_gas_temp = 0;               ///< InitGasTemp, K (0 = off)

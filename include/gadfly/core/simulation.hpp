@@ -14,6 +14,7 @@
 
 #include "gadfly/base/box.hpp"
 #include "gadfly/core/run_settings.hpp"
+#include "gadfly/core/run_state.hpp"
 #include "gadfly/cosmology/background.hpp"
 #include "gadfly/domain/decomposition.hpp"
 #include "gadfly/gravity/ewald.hpp"
@@ -43,7 +44,12 @@ class Simulation {
   void read_initial_conditions();
   /// Domain decomposition, first density loop, time bins and the snapshot at TimeBegin.
   void begin_run();
-  /// The main loop (src/core/run.cpp), until TimeMax.
+  /// Instead of read_initial_conditions and begin_run (RestartFlag 1): the state of the last
+  /// complete restart files in OutputDir/restartfiles (core/restart.cpp). Throws InputError on
+  /// all ranks, naming the file, if there are none or one is incomplete or foreign, or if a
+  /// parameter changed that may not change.
+  void resume();
+  /// The main loop (src/core/run.cpp), until TimeMax or a stop (restart files written).
   void run();
 
  private:
@@ -67,7 +73,12 @@ class Simulation {
   void write_snapshot();
   void write_statistics();
   void log_step();
-  void check_run_limits();
+  void check_memory();
+  /// Restart files and stops (GADGET-4's run control); true if the run stops now.
+  bool run_control();
+  /// Write this step's restart files (collective): a new generation in OutputDir/restartfiles,
+  /// made current only once every rank's file is complete; the previous one is kept.
+  void write_restart_files(const std::string& why);
   void apply_energy_floor();
   /// Set the synchronised u of gas particle i that has just closed its step, booking the change
   /// on the scheme's thermal variable and its drift copy (the prepaid part is kept).
@@ -88,14 +99,17 @@ class Simulation {
 
   // --- helpers ----------------------------------------------------------------------
   void prepare_output_dir();
+  /// The store's optional column sets this run needs (ICs and restart files).
+  void set_column_sets();
+  /// The output schedule from the parameters; the error message if they are inconsistent.
+  std::optional<std::string> make_schedule();
+  /// Spline support 2.8 eps of every local particle (the gravity tree's softenings).
+  std::vector<double> softening_supports() const;
   void start_segment(double t_begin);
   std::vector<std::size_t> active_gas() const;
   /// Earliest end of a step over all ranks; with_new_steps: the active particles' new steps.
   IntTime earliest_step_end(bool with_new_steps) const;
-  bool is_active(std::size_t i) const { return particles_.ti_end[i] == ti_current_; }
-  /// Tick at which every particle is synchronised next: the segment's end, or earlier where a
-  /// run limit (TimeLimitCPU) asked the run to stop.
-  IntTime stop_tick() const { return ti_stop_; }
+  bool is_active(std::size_t i) const { return particles_.ti_end[i] == run_.ti_current; }
   double current_time() const;
   /// Whether particle i is held fixed (FrozenParticleType, FrozenParticleIDMin/Max).
   bool is_frozen(std::size_t i) const {
@@ -105,7 +119,7 @@ class Simulation {
             id <= settings_.frozen_id_max);
   }
   /// Comoving runs: the Friedmann background's tables and the ICs' velocities made canonical.
-  void set_up_cosmology();
+  void set_up_cosmology(bool convert_ic_velocities);
   /// Self-gravity in a periodic cube: the PM mesh (PMGRID > 0) or Ewald's table (collective).
   void set_up_periodic_gravity();
   /// Plummer-equivalent softening of type t now: its class's comoving length, at most
@@ -126,7 +140,7 @@ class Simulation {
   hydro::SyncPoint sync_point(IntTime now) const;
   /// TreePM: whether tick now ends the PM step, where the mesh force of every particle is
   /// computed and the long-range half-kicks are paid (numerics.md 6.3).
-  bool pm_due() const { return pm_ != nullptr && ti_current_ == pm_ti_end_; }
+  bool pm_due() const { return pm_ != nullptr && run_.ti_current == run_.pm_ti_end; }
   /// The gravity kick factor between ticks t1 and t2: their time difference, or comoving
   /// K_g = int dt / a (numerics.md 7.2).
   double gravity_kick_factor(IntTime t1, IntTime t2) const;
@@ -144,19 +158,10 @@ class Simulation {
   DensitySettings density_settings_;
   hydro::Scheme scheme_;                 ///< the hydro scheme's hooks (hydro/scheme.hpp)
   hydro::EntropySwitch entropy_switch_;  ///< EnergyEntropySwitch (numerics.md 4.11)
-  gravity::GravityStats grav_totals_;    ///< the run's tree-gravity work (report_gravity)
   gravity::GravityTree grav_tree_;       ///< kept between rebuilds (TreeDomainUpdateFrequency)
   std::unique_ptr<gravity::EwaldTable> ewald_;    ///< periodic cube without PM (PMGRID 0)
   std::unique_ptr<gravity::PmMesh> pm_;           ///< periodic cube with PMGRID > 0 (TreePM)
   std::unique_ptr<cosmology::Background> cosmo_;  ///< ComovingIntegrationOn 1 only
-  long long forces_on_kept_tree_ = 0;  ///< all ranks: forces on the refreshed tree since its build
-  long long tree_builds_ = 0, tree_refreshes_ = 0;  ///< the run's builds and refreshes
-  double tree_refresh_seconds_ = 0;                 ///< wall seconds of the refreshes (this rank)
-  double pm_seconds_ = 0;                           ///< wall seconds of the PM forces (this rank)
-  long long pm_computations_ = 0;                   ///< PM force computations of the run
-  // TreePM's own step (numerics.md 6.3): [pm_ti_begin_, pm_ti_end_] on the segment's timeline;
-  // the long-range kicks are paid up to pm_ti_paid_, the step's midpoint.
-  IntTime pm_ti_begin_ = 0, pm_ti_end_ = 0, pm_ti_paid_ = 0;
   bool overwrite_;
 
   Box box_;
@@ -166,27 +171,12 @@ class Simulation {
   std::unique_ptr<log::LogFiles> logs_;
   log::Timers timers_;
 
-  // Segment of the timeline: [segment_begin_, segment_end_], ticks 0 .. kTimelineEnd.
-  double segment_begin_ = 0, segment_end_ = 0;
   time::Timeline timeline_{0, 0};
-  IntTime ti_current_ = 0;
-  int next_output_ = 0;      ///< index in the schedule of the next snapshot
-  int snapshot_number_ = 0;  ///< NNN of the next snapshot file
-  double last_snapshot_time_ = -1e300;
-  bool wrote_any_snapshot_ = false;
-  long long step_ = 0;
-  IntTime ti_stop_ = time::kTimelineEnd;  ///< see stop_tick()
-  bool stop_requested_ = false;           ///< TimeLimitCPU: stop at stop_tick()
-  long long floor_events_ = 0;            ///< MinEgySpec / MinGasTemp floor, whole run
-  double floor_energy_ = 0;               ///< energy the floor added, whole run
-  long long wake_ups_ = 0;                ///< wake-ups at the current sync point
-  double frozen_work_ = 0;                ///< kinetic energy the frozen particles absorbed
-  int next_statistics_ = 0;               ///< index of the next energy.txt entry
-  bool gas_initialised_ = false;          ///< entropic function set from the ICs' u
-  bool has_smoothing_lengths_ = false;
+  RunState run_;  ///< the run's scalars (core/run_state.hpp), saved in restart files
   double wall_start_ = 0;
+  double last_restart_wall_ = 0;       ///< when restart files were last written (or the job began)
+  long long restart_generation_ = -1;  ///< number of the last generation of restart files
   double last_step_wall_ = 0;
-  double last_log_time_ = 0;
 };
 
 }  // namespace gadfly

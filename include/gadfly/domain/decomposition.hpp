@@ -75,6 +75,20 @@ class Decomposition {
                        bool force = false) const;
 
   /// Rank owning key (the last rank whose range starts at or below it).
+  /// What later exchanges and balance tests use (restart files): the key grid, the splits and
+  /// the top-level leaves; restore() takes a state saved with the same number of ranks.
+  struct State {
+    KeyGrid grid;
+    std::vector<PeanoKey> splits;
+    std::vector<TopLeaf> leaves;
+  };
+  State state() const { return {grid_, splits_, leaves_}; }
+  void restore(State s) {
+    grid_ = s.grid;
+    splits_ = std::move(s.splits);
+    leaves_ = std::move(s.leaves);
+  }
+
   int owner(PeanoKey key) const;
   /// Split points: rank r owns [splits()[r], splits()[r+1]); size ranks + 1.
   const std::vector<PeanoKey>& splits() const { return splits_; }

@@ -92,6 +92,15 @@ namespace detail {
 class Tree;
 }
 
+/// What fixes a tree's topology: its bounding cube and the key of every local particle, in the
+/// store's order. A tree rebuilt from it and then refreshed equals the kept tree refreshed, so
+/// a run resumed from restart files goes on with the tree it had.
+struct TreeTopology {
+  Vec3 lo{0, 0, 0};
+  double side = 0;
+  std::vector<std::uint64_t> keys;
+};
+
 /// A tree kept between force computations: built over all particles, then refreshed as they
 /// drift (GADGET-2's node updates between TreeDomainUpdateFrequency rebuilds), and walked for
 /// the active ones. The store must keep its particles and their order on every rank between a
@@ -107,6 +116,13 @@ class GravityTree {
   double build(const mpi::Communicator& comm, const particles::ParticleStore& p,
                const std::vector<double>& h_soft, const std::vector<double>* xi,
                const TreeSettings& s);
+  /// Build on a saved topology (collective; the same store, in the same order, as when it was
+  /// saved); returns its wall seconds.
+  double rebuild(const mpi::Communicator& comm, const particles::ParticleStore& p,
+                 const std::vector<double>& h_soft, const std::vector<double>* xi,
+                 const TreeSettings& s, const TreeTopology& topology);
+  /// The topology of the current tree (fatal before any build).
+  TreeTopology topology() const;
   /// Moments and cells from the current positions, masses, softenings and xi, on the topology
   /// of the last build (collective); returns its wall seconds. Fatal if the store no longer
   /// holds the build's particles in the build's order.

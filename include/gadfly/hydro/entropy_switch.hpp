@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 #include "gadfly/mpi/communicator.hpp"
 #include "gadfly/particles/particle_store.hpp"
@@ -29,6 +30,9 @@ class EntropySwitch {
   void report_step(const mpi::Communicator& comm, long long step);
   /// The run's totals, if it ever fired.
   void report_run() const;
+  /// The run's totals as bytes, and back (restart files).
+  std::string run_totals() const;
+  bool restore_run_totals(const std::string& bytes);
 
  private:
   bool on_;

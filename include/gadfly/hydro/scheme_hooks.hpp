@@ -16,6 +16,7 @@
 ///   drift_velocity(p, i, dt)                    velocity a gas particle drifts with
 ///   synchronise(p, i)                           synchronised thermal state when a step closes
 ///   report_step(step), report_run()             its counters, if any
+///   run_totals(), restore_run_totals(bytes)     the run's counters for restart files
 #pragma once
 
 #include <cmath>

@@ -84,6 +84,8 @@ bool has_object(hid_t loc, const std::string& name);
 H5Handle open_group(hid_t loc, const std::string& name);
 /// Create a group.
 H5Handle create_group(hid_t loc, const std::string& name);
+/// Names of the links in a group, in name order.
+std::vector<std::string> child_names(hid_t group);
 
 // ---- attributes ----------------------------------------------------------------------------
 

@@ -42,8 +42,13 @@ class LogFiles {
   /// Open the files; is_root selects whether this rank writes. The files are flushed to disk at
   /// most every flush_interval wall-clock seconds (FlushCpuTimeDiff; 0 = after every line) and
   /// always when the object is destroyed.
+  /// resume: the files' lengths when the restart files were written (sizes()): each file is cut
+  /// back to its length and appended to, so a resumed run's logs equal an uninterrupted run's
+  /// even where the run that wrote the restart files went on before it was killed.
   LogFiles(const std::string& output_dir, bool is_root, const Timers& timers,
-           double flush_interval = 0);
+           double flush_interval = 0, const std::vector<std::int64_t>* resume = nullptr);
+  /// Flush every file and return their lengths in bytes (rank 0; zeros elsewhere).
+  std::vector<std::int64_t> sizes();
   /// Append a line to info.txt.
   void info(const StepInfo& s);
   /// Append the timers of this step to cpu.txt.
@@ -64,6 +69,8 @@ class LogFiles {
   bool root_;
   double flush_interval_ = 0, last_flush_ = 0;
   std::ofstream info_, cpu_, domain_, timebins_, energy_;
+  /// The files in a fixed order (sizes(), resume).
+  std::array<std::ofstream*, 5> files() { return {&info_, &cpu_, &domain_, &timebins_, &energy_}; }
 };
 
 /// The progress line printed once per step on stdout.

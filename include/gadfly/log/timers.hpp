@@ -29,6 +29,13 @@ class Timers {
   void new_step();
   /// Phase names.
   const std::vector<std::string>& phases() const { return names_; }
+  /// Every phase's total seconds, and back (restart files; false if the count differs).
+  const std::vector<double>& totals() const { return total_; }
+  bool restore_totals(const std::vector<double>& t) {
+    if (t.size() != total_.size()) return false;
+    total_ = t;
+    return true;
+  }
 
  private:
   std::vector<std::string> names_;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "gadfly/base/box.hpp"
+#include "gadfly/base/pod_bytes.hpp"
 #include "gadfly/hydro/density.hpp"
 #include "gadfly/hydro/eos.hpp"
 #include "gadfly/hydro/mfm/mfm_scheme.hpp"
@@ -120,9 +121,25 @@ class MfmScheme {
   void report_step(long long step) { report(false, step); }
   /// The run's totals.
   void report_run() { report(true, 0); }
+  /// The run's totals as bytes, and back (restart files).
+  std::string run_totals() const {
+    return pod_bytes(RunTotals{totals_, max_exchange_energy_error_});
+  }
+  bool restore_run_totals(const std::string& bytes) {
+    RunTotals t;
+    if (!from_pod_bytes(bytes, t)) return false;
+    totals_ = t.counters;
+    max_exchange_energy_error_ = t.max_exchange_energy_error;
+    return true;
+  }
 
  private:
   void report(bool final_report, long long step);
+
+  struct RunTotals {
+    MfmCounters counters;
+    double max_exchange_energy_error;
+  };
 
   MfmSettings settings_;
   IdealGas eos_;

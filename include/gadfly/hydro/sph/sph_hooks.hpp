@@ -73,6 +73,9 @@ class SphScheme {
   void report_step(long long) {}
   /// Nor run totals.
   void report_run() {}
+  /// No run totals (restart files).
+  std::string run_totals() const { return {}; }
+  bool restore_run_totals(const std::string& bytes) { return bytes.empty(); }
 
  private:
   SphSettings settings_;
