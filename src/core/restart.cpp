@@ -6,6 +6,7 @@
 // and OutputDir/restartfiles/latest, one line "generation ranks", written under a temporary
 // name and renamed after the last rank's file is complete. A run killed at any point leaves
 // `latest` naming a complete generation; the previous generation is kept beside it.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -40,6 +41,18 @@ std::string rank_file(const std::string& generation_dir, int rank) {
 template <class To, class From>
 std::vector<To> converted(const std::vector<From>& v) {
   return std::vector<To>(v.begin(), v.end());
+}
+
+/// The kept tree's keys of one file, split into those of its gas and of its other particles
+/// (nothing if no tree was kept).
+void split_keys(const io::RunRecord& rec, std::size_t n_gas, std::vector<std::int64_t>& gas,
+                std::vector<std::int64_t>& other) {
+  const auto it = rec.integers.find("GravityTreeKeys");
+  if (it == rec.integers.end()) return;
+  const std::vector<std::int64_t>& k = it->second;
+  const std::size_t g = std::min(n_gas, k.size());
+  gas.insert(gas.end(), k.begin(), k.begin() + std::ptrdiff_t(g));
+  other.insert(other.end(), k.begin() + std::ptrdiff_t(g), k.end());
 }
 
 }  // namespace
@@ -153,18 +166,44 @@ void Simulation::resume() {
   err = comm_.agree_on_error(err);
   if (err) throw InputError(*err);
   comm_.broadcast(head);
-  if (head[1] != comm_.size())
-    throw InputError(latest + ": the restart files were written by " + std::to_string(head[1]) +
-                     " rank(s), this run has " + std::to_string(comm_.size()) + ": resume on " +
-                     std::to_string(head[1]) + " rank(s)");
   const std::string dir = root + "/" + generation_name(head[0]);
-  const std::string path = rank_file(dir, comm_.rank());
+  // Another number of ranks: each reads a contiguous share of the files (rank 0 the first), and
+  // the run gets a new decomposition and new trees (equal to the uninterrupted run's to
+  // round-off, no longer bit for bit).
+  const long long writers = head[1], ranks = comm_.size();
+  const bool same_ranks = writers == ranks;
+  const int first_file = int(comm_.rank() * writers / ranks);
+  const int end_file = int((comm_.rank() + 1) * writers / ranks);
+  const std::string path = rank_file(dir, first_file < end_file ? first_file : 0);
 
-  // Particles and the record; every check names this rank's file.
+  // Particles and the record; every check names the file. The kept tree's keys follow the
+  // particles into the merged store (gas of every file first, as ParticleStore::append).
   set_column_sets();
   io::RunRecord rec;
+  std::vector<std::int64_t> gas_keys, other_keys;
   try {
-    io::read_restart_file(path, particles_, &rec);
+    if (first_file < end_file) {
+      io::read_restart_file(path, particles_, &rec);
+      for (int f = first_file + 1; f < end_file; ++f) {
+        particles::ParticleStore more;
+        more.with_pm = particles_.with_pm;
+        more.with_rho_sync = particles_.with_rho_sync;
+        more.with_velocity_gradient = particles_.with_velocity_gradient;
+        io::RunRecord more_rec;
+        io::read_restart_file(rank_file(dir, f), more, &more_rec);
+        if (f == first_file + 1) split_keys(rec, particles_.n_gas(), gas_keys, other_keys);
+        split_keys(more_rec, more.n_gas(), gas_keys, other_keys);
+        particles_.append(more);
+      }
+      if (end_file > first_file + 1) {
+        gas_keys.insert(gas_keys.end(), other_keys.begin(), other_keys.end());
+        rec.integers["GravityTreeKeys"] = std::move(gas_keys);
+      }
+    } else {  // more ranks than files: no particles here, the record of the first file
+      particles::ParticleStore none = particles_;
+      io::read_restart_file(path, none, &rec);
+      rec.integers["GravityTreeKeys"].clear();
+    }
     const std::string where = "restart file '" + path + "'";
     params::ParseResult old = params::parse_text(rec.text("UsedParameters", where), where);
     if (!old.ok()) throw InputError(params::format_errors(old));
@@ -211,7 +250,7 @@ void Simulation::resume() {
     for (std::size_t k = 0; k + 3 < leaves.size(); k += 4)
       dom.leaves.push_back({domain::PeanoKey(leaves[k]), domain::PeanoKey(leaves[k + 1]),
                             std::uint64_t(leaves[k + 2]), std::uint64_t(leaves[k + 3])});
-    decomposition_.restore(std::move(dom));
+    if (same_ranks) decomposition_.restore(std::move(dom));
     if (!timers_.restore_totals(rec.real("TimerTotals", where)) ||
         !scheme_.restore_run_totals(rec.text("SchemeTotals", where)) ||
         !entropy_switch_.restore_run_totals(rec.text("EntropySwitchTotals", where)))
@@ -256,6 +295,12 @@ void Simulation::resume() {
   }
   err = comm_.agree_on_error(err);
   if (err) throw InputError(*err);
+  if (!same_ranks)  // the decomposition follows at the first rebuild of the gravity tree
+    log::info("RESTART: the files were written by " + std::to_string(writers) +
+              " rank(s), this run has " + std::to_string(ranks) +
+              " (each reads a contiguous share of them): a new domain decomposition follows at "
+              "the next rebuild of the trees, and "
+              "the run goes on equal to an uninterrupted one to round-off, not bit for bit");
   log::info("RESTART: resumed from " + dir + " at step " + std::to_string(run_.step) + ", time " +
             log::format_g(current_time(), 10) + " (" +
             std::to_string(comm_.sum(static_cast<long long>(particles_.size()))) + " particles)");

@@ -32,4 +32,33 @@ void ParticleStore::permute(const std::vector<std::size_t>& order) {
   for_each_gas_column([&](const char*, auto& c) { apply(c, ng); });
 }
 
+void ParticleStore::append(ParticleStore& other) {
+  if (other.with_pm != with_pm || other.with_rho_sync != with_rho_sync ||
+      other.with_velocity_gradient != with_velocity_gradient)
+    throw std::logic_error("ParticleStore::append: the stores hold other column sets");
+  // Both stores visit the same columns in the same order: take the other's by position.
+  std::vector<const void*> all, gas;
+  other.for_each_column([&](const char*, auto& c) { all.push_back(c.data()); });
+  other.for_each_gas_column([&](const char*, auto& c) { gas.push_back(c.data()); });
+  const std::size_t g1 = n_gas(), g2 = other.n_gas(), n2 = other.size();
+  std::size_t k = 0;
+  for_each_column([&](const char*, auto& c) {
+    using Column = std::decay_t<decltype(c)>;
+    const auto* src = static_cast<const typename Column::value_type*>(all[k++]);
+    Column out;
+    out.reserve(c.size() + n2);
+    out.insert(out.end(), c.begin(), c.begin() + g1);
+    out.insert(out.end(), src, src + g2);
+    out.insert(out.end(), c.begin() + g1, c.end());
+    out.insert(out.end(), src + g2, src + n2);
+    c.swap(out);
+  });
+  k = 0;
+  for_each_gas_column([&](const char*, auto& c) {
+    using Column = std::decay_t<decltype(c)>;
+    const auto* src = static_cast<const typename Column::value_type*>(gas[k++]);
+    c.insert(c.end(), src, src + g2);
+  });
+}
+
 }  // namespace gadfly::particles

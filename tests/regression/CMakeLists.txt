@@ -336,6 +336,7 @@ endforeach()
 # and from a restart file, on 1 and 2 ranks, for an MFM Sedov blast with wake-ups, an SPH Evrard
 # collapse on a kept gravity tree and the comoving 2 x 16^3 TreePM box (~4, 4 and 50 s);
 # TimeLimitCPU (3 s in the default suite, 30 s slow); kill -9 at 20 points (~15 s).
+# (Sedov uses build/mfm, which scripts/test.sh builds.)
 set(GADFLY_MFM3D ${CMAKE_SOURCE_DIR}/build/mfm/gadfly)
 foreach(np 1 2)
   gadfly_regression(NAME regression.restart.sedov_mfm.np${np} SCRIPT restart.py NP ${np}
@@ -345,6 +346,14 @@ foreach(np 1 2)
   gadfly_regression(NAME regression.restart.lcdm_treepm.np${np} SCRIPT restart.py NP ${np}
                     TIMEOUT 900 ARGS --setup lcdm_treepm --np ${np})
 endforeach()
+# Another rank count on resuming: 2 -> 3 and 3 -> 1, within 10x the rank-count spread (~4 s).
+gadfly_regression(NAME regression.restart.ranks.sedov_mfm SCRIPT restart.py NP 3
+                  EXE ${GADFLY_MFM3D} ARGS --case ranks --setup sedov_mfm --np 2 --np-resume 3)
+gadfly_regression(NAME regression.restart.ranks.evrard_sph SCRIPT restart.py NP 3
+                  ARGS --case ranks --setup evrard_sph --np 3 --np-resume 1)
+gadfly_regression(NAME regression.restart.ranks.lcdm_treepm SCRIPT restart.py NP 3 TIMEOUT 900
+                  LABELS "regression;slow"
+                  ARGS --case ranks --setup lcdm_treepm --np 2 --np-resume 3)
 gadfly_regression(NAME regression.restart.timelimit SCRIPT restart.py NP 2 EXE ${GADFLY_MFM3D}
                   ARGS --case timelimit --setup sedov_mfm --sedov-n 32 --limit 3)
 gadfly_regression(NAME regression.restart.timelimit30 SCRIPT restart.py NP 2 EXE ${GADFLY_MFM3D}

@@ -18,6 +18,9 @@ Cases (--case):
                 info.txt, energy.txt, timebins.txt and domain.txt.
   timelimit     TimeLimitCPU L: the run stops with exit 0 before L s, with restart files and an
                 END line naming TimeLimitCPU; its continuation ends bit for bit at A's state.
+  ranks         A on --np ranks; the same run stopped half-way on --np ranks and resumed on
+                --np-resume: its final snapshot and energy are within 10x of the difference
+                between A and the uninterrupted run on --np-resume ranks (the spread).
   kill          kill -9 (mpirun and every rank) --kills times at random points, 0-6 % of the
                 run after each start (every third as soon as a write begins), then to TimeMax, with
                 restart files every step (CpuTimeBetRestartFile 1e-9) and a snapshot every
@@ -295,6 +298,73 @@ def case_timelimit(args, c, runner, work, base, log) -> None:
     compare_runs(c, ref, os.path.join(d, "out"), "TimeLimitCPU")
 
 
+def field_differences(a_path: str, b_path: str) -> Dict[str, float]:
+    """Largest |b - a| / max |a| per field of the final snapshots, particles matched by ID."""
+    out: Dict[str, float] = {}
+    with h5py.File(a_path, "r") as fa, h5py.File(b_path, "r") as fb:
+        for t in range(6):
+            g = f"PartType{t}"
+            if g not in fa:
+                continue
+            oa = np.argsort(fa[g]["ParticleIDs"][:])
+            ob = np.argsort(fb[g]["ParticleIDs"][:])
+            for k in ("Coordinates", "Velocities", "Density", "InternalEnergy"):
+                if k not in fa[g]:
+                    continue
+                x, y = fa[g][k][:][oa].astype(float), fb[g][k][:][ob].astype(float)
+                if k == "Coordinates" and "BoxSize" in fa["Header"].attrs:
+                    box = float(np.ravel(fa["Header"].attrs["BoxSize"])[0])
+                    if box > 0:
+                        y = x + (y - x + 0.5 * box) % box - 0.5 * box
+                out[f"{g}/{k}"] = float(np.max(np.abs(y - x)) / max(np.max(np.abs(x)), 1e-300))
+    return out
+
+
+def case_ranks(args, c, runner, work, base, log) -> None:
+    ref, n_steps, ref_text = reference(args, runner, work, base, log)
+    final = snapshots(ref)[-1]
+    # The spread of the rank count: the same run uninterrupted on the other number of ranks.
+    d = os.path.join(work, "C")
+    rc, _ = run_watched(runner, args.np_resume, [params_file(d, base)], work, log)
+    c.check(rc == 0, f"uninterrupted on {args.np_resume} rank(s): exit status {rc}")
+    spread = field_differences(os.path.join(ref, final), os.path.join(d, "out", final))
+    # Stopped on --np ranks, resumed on --np-resume.
+    half = stop_step(ref_text, n_steps)
+    d = os.path.join(work, "B")
+    pf = params_file(d, base)
+    out = os.path.join(d, "out")
+    rc, _ = run_watched(runner, args.np, [pf], work, log, at_step=half,
+                        touch=os.path.join(out, "stop"))
+    c.check(rc == 0 and os.path.exists(os.path.join(out, "restartfiles", "latest")),
+            f"stopped on {args.np} rank(s) with restart files")
+    rc, text = run_watched(runner, args.np_resume, [pf, "1"], work, log)
+    c.check(rc == 0 and f"written by {args.np} rank(s), this run has {args.np_resume}" in text
+            and steps_of(text) > 0,
+            f"resumed on {args.np_resume} rank(s): exit status {rc}, {steps_of(text)} steps "
+            f"(uninterrupted {n_steps})")
+    if rc != 0:
+        return
+    diff = field_differences(os.path.join(ref, final), os.path.join(out, final))
+    for k in spread:
+        c.figure(f"{k}: resumed {diff.get(k, float('nan')):.2e}, rank-count spread "
+                 f"{spread[k]:.2e} (largest |x - x_ref| / max |x_ref| against {args.np} ranks)")
+    # Round-off grows in these flows at a rate of their own; the run that changed its rank
+    # count half-way has had half the time to grow it, so it stays within the spread. A factor
+    # 10 (and 1e-12 where the spread is round-off) allows for the growth's own scatter; a lost or
+    # doubled particle, or a state restored wrongly, is off by far more (a particle's whole
+    # density or position, 1e-2 and up).
+    bad = [k for k in spread if not diff.get(k, np.inf) <= 10 * spread[k] + 1e-12]
+    c.check(not bad, "every field within 10 x the rank-count spread" +
+            (f" (not: {bad})" if bad else ""))
+    e_ref = np.loadtxt(os.path.join(ref, "energy.txt"))[-1, 1]
+    e_c = np.loadtxt(os.path.join(work, "C", "out", "energy.txt"))[-1, 1]
+    e_b = np.loadtxt(os.path.join(out, "energy.txt"))[-1, 1]
+    c.figure(f"final E: {e_ref:.12g} ({args.np} ranks), {e_c:.12g} ({args.np_resume}), "
+             f"{e_b:.12g} (resumed)")
+    c.check(abs(e_b - e_ref) <= 10 * abs(e_c - e_ref) + 1e-12 * abs(e_ref),
+            "final total energy within 10 x the rank-count spread")
+
+
 def tree_checksums(out: str) -> Dict[str, str]:
     """Content checksums of every complete snapshot and restart generation in out."""
     sums: Dict[str, str] = {}
@@ -412,8 +482,9 @@ def main() -> None:
     ap.add_argument("--setup", default="sedov_mfm",
                     choices=("sedov_mfm", "evrard_sph", "lcdm_treepm"))
     ap.add_argument("--case", default="continuation",
-                    choices=("continuation", "timelimit", "kill"))
+                    choices=("continuation", "timelimit", "kill", "ranks"))
     ap.add_argument("--np", type=int, default=2)
+    ap.add_argument("--np-resume", type=int, default=3, help="ranks of the resumed run (ranks)")
     ap.add_argument("--limit", type=float, default=3.0, help="TimeLimitCPU of case timelimit")
     ap.add_argument("--kills", type=int, default=20, help="least kill -9 points of case kill")
     ap.add_argument("--sedov-n", type=int, default=16, help="Sedov particles per side")
@@ -426,7 +497,7 @@ def main() -> None:
     log = os.path.join(work, "gadfly.log")
     c = Checker(f"restart: {args.case}, {args.setup}, {args.np} rank(s)")
     {"continuation": case_continuation, "timelimit": case_timelimit,
-     "kill": case_kill}[args.case](args, c, runner, work, base, log)
+     "kill": case_kill, "ranks": case_ranks}[args.case](args, c, runner, work, base, log)
     c.finish()
 
 

@@ -187,6 +187,38 @@ TEST(GravityTree, RefreshedAfterDriftMatchesDirectSum) {
   EXPECT_LE(p99, 3.2e-3);
 }
 
+TEST(GravityTree, RebuiltOnItsTopologyAndRefreshedEqualsTheKeptTreeRefreshed) {
+  // Restart files save a kept tree's topology; the resumed run rebuilds on it and refreshes,
+  // where the uninterrupted run refreshes its kept tree: the forces must agree bit for bit.
+  Communicator comm;
+  const auto all = clustered(4000, 23);
+  const auto moved = drifted(all, 0.02, 5);
+  const double h = 2.8 * 1e-3;
+  TreeSettings s;
+  auto p = share(comm, all, 2);
+  std::vector<std::size_t> targets(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) targets[i] = i;
+  const std::vector<double> hs(p.size(), h), a_old(p.size(), 0.0);
+  gadfly::gravity::GravityTree kept, rebuilt;
+  kept.build(comm, p, hs, nullptr, s);
+  const gadfly::gravity::TreeTopology topo = kept.topology();
+  for (std::size_t i = 0; i < p.size(); ++i) p.pos[i] = moved[p.id[i] - 1].pos;
+  rebuilt.rebuild(comm, p, hs, nullptr, s, topo);  // at the drifted positions, as on resuming
+  kept.refresh(p, hs, nullptr);
+  rebuilt.refresh(p, hs, nullptr);
+  kept.compute(comm, p, hs, a_old, targets, s);
+  const std::vector<gadfly::Vec3> acc = p.acc_grav;
+  const std::vector<double> pot = p.potential;
+  rebuilt.compute(comm, p, hs, a_old, targets, s);
+  EXPECT_TRUE(acc == p.acc_grav);
+  EXPECT_TRUE(pot == p.potential);
+  // A tree built anew at the drifted positions gives other forces (so the test can fail).
+  gadfly::gravity::GravityTree fresh;
+  fresh.build(comm, p, hs, nullptr, s);
+  fresh.compute(comm, p, hs, a_old, targets, s);
+  EXPECT_TRUE(comm.any(acc != p.acc_grav));
+}
+
 TEST(GravityTree, RefreshWithoutDriftGivesTheBuildsForces) {
   Communicator comm;
   const auto all = clustered(6000, 17);

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string>
 
+#include "gadfly/base/error.hpp"
 #include "gadfly/log/log_files.hpp"
 #include "gadfly/log/timers.hpp"
 #include "gadfly/mpi/communicator.hpp"
@@ -65,5 +66,34 @@ TEST(LogFiles, FlushCpuTimeDiffHoldsLinesUntilDueOrClosed) {
   // Closing the files flushes them.
   EXPECT_NE(read_all(dir / "info.txt").find("Sync-Point 7,"), std::string::npos);
   EXPECT_NE(read_all(dir / "energy.txt").find("# time"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(LogFiles, ResumeCutsBackToTheSavedLengthsAndAppends) {
+  // A run resumed from restart files: lines written after the restart point (by a run killed
+  // later) are cut away, the rest is kept, headers are not written again.
+  const fs::path dir = scratch_dir("resume");
+  gadfly::log::Timers timers({"a"});
+  std::vector<std::int64_t> sizes;
+  {
+    gadfly::log::LogFiles logs(dir.string(), true, timers, 0.0);
+    logs.info(step(1));
+    sizes = logs.sizes();
+    logs.info(step(2));  // after the restart point
+  }
+  ASSERT_EQ(sizes.size(), 5u);
+  {
+    gadfly::log::LogFiles logs(dir.string(), true, timers, 0.0, &sizes);
+    logs.info(step(3));
+  }
+  const std::string text = read_all(dir / "info.txt");
+  EXPECT_EQ(text.find("Sync-Point 2,"), std::string::npos);
+  EXPECT_NE(text.find("Sync-Point 1,"), std::string::npos);
+  EXPECT_NE(text.find("Sync-Point 3,"), std::string::npos);
+  EXPECT_EQ(text.find("# Sync-Point"), text.rfind("# Sync-Point"));  // one header
+  // A log shorter than the saved length (another folder's files) is refused by name.
+  std::vector<std::int64_t> longer = sizes;
+  longer[0] += 100000;
+  EXPECT_THROW(gadfly::log::LogFiles(dir.string(), true, timers, 0.0, &longer), gadfly::InputError);
   fs::remove_all(dir);
 }

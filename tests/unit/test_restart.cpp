@@ -143,6 +143,28 @@ TEST_F(RestartTest, RunRecordRoundTrip) {
                   "Run/Missing is missing");
 }
 
+TEST_F(RestartTest, AppendKeepsGasFirst) {
+  // Restart files read on fewer ranks than wrote them: stores are appended, gas first.
+  ParticleStore a = filled_store(7, 3, 1), b = filled_store(5, 2, 2);
+  const auto ca = column_bytes(a), cb = column_bytes(b);
+  a.append(b);
+  ASSERT_EQ(a.size(), 12u);
+  ASSERT_EQ(a.n_gas(), 5u);
+  for (const auto& [name, bytes] : column_bytes(a)) {
+    const std::vector<unsigned char>& x = ca.at(name);
+    const std::vector<unsigned char>& y = cb.at(name);
+    const bool gas_set = name.rfind("gas/", 0) == 0;
+    const std::size_t row = x.size() / (gas_set ? 3 : 7);  // bytes per particle
+    std::vector<unsigned char> want(x.begin(), x.begin() + 3 * row);
+    want.insert(want.end(), y.begin(), y.begin() + 2 * row);
+    if (!gas_set) {
+      want.insert(want.end(), x.begin() + 3 * row, x.end());
+      want.insert(want.end(), y.begin() + 2 * row, y.end());
+    }
+    EXPECT_TRUE(bytes == want) << name;
+  }
+}
+
 TEST(RunState, EveryFieldIsVisited) {
   // Restart files save what RunState::for_each_field visits; every field is 8 bytes, so a field
   // added to the struct but not to the visitor fails here (as would a field of another size).

@@ -155,6 +155,9 @@ class ParticleStore {
   /// Reorder: new particle k is old particle order[k]. The order must keep gas first, i.e.
   /// order[k] < n_gas() exactly for k < n_gas().
   void permute(const std::vector<std::size_t>& order);
+  /// Append the particles of other (same optional column sets), keeping gas first: this
+  /// store's gas, other's gas, this store's other particles, other's.
+  void append(ParticleStore& other);
 };
 
 }  // namespace gadfly::particles
