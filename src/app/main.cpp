@@ -78,6 +78,7 @@ int run(const mpi::Communicator& comm, const std::vector<std::string>& args) {
   if (cl.restart_flag == 1) {
     sim.resume();
   } else {
+    if (cl.restart_flag == 2) sim.start_from_snapshot(cl.snapshot_number);
     sim.read_initial_conditions();
     sim.begin_run();
   }

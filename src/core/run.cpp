@@ -17,7 +17,9 @@ void Simulation::begin_run() {
   compute_gravity(true);  // geometric, then repeated with the relative criterion
   // The snapshot at TimeBegin holds Density and SmoothingLength of the first density loop,
   // and the potential and acceleration of the first force computation.
-  if (schedule_->time_of(0) == settings_.time_begin || settings_.time_max == settings_.time_begin)
+  const bool at_begin =
+      schedule_->time_of(0) == settings_.time_begin || settings_.time_max == settings_.time_begin;
+  if (at_begin && run_.last_snapshot_time != settings_.time_begin)  // RestartFlag 2: written
     write_snapshot();
   if (settings_.time_max == settings_.time_begin) return;
   assign_time_steps();     // CFL, gravity, MaxSizeTimestep, neighbour bin rule

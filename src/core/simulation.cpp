@@ -68,6 +68,20 @@ Simulation::Simulation(const mpi::Communicator& comm, params::ParameterSet param
 
 Simulation::~Simulation() = default;
 
+void Simulation::start_from_snapshot(int number) {
+  io::SnapshotSpec spec;
+  spec.output_dir = settings_.output_dir;
+  spec.base = settings_.snapshot_base;
+  spec.number = number;
+  spec.num_files = 1;
+  std::string path = io::snapshot_path(spec, 0);  // OutputDir/base_NNN.hdf5
+  path.erase(path.size() - 5);                    // the IC reader finds .hdf5 or .k.hdf5
+  settings_.init_cond_file = path;
+  settings_.ic_format = 3;
+  settings_.ic_velocities_peculiar = false;  // snapshots hold GADGET's u = v_pec / sqrt(a)
+  from_snapshot_ = number;
+}
+
 void Simulation::read_initial_conditions() {
   log::ScopedTimer t(timers_, kIo);
   io::IcReadOptions opts;
@@ -78,6 +92,14 @@ void Simulation::read_initial_conditions() {
   io::IcData ic = io::read_initial_conditions(comm_, settings_.init_cond_file, opts, particles_);
   box_ = ic.box;
   run_.has_smoothing_lengths = ic.has_smoothing_length;
+  if (from_snapshot_ >= 0) {  // the run goes on from the snapshot's time and number
+    settings_.time_begin = ic.header.time;
+    run_.snapshot_number = from_snapshot_ + 1;
+    run_.last_snapshot_time = ic.header.time;
+    log::info("RESTART: starting from snapshot " + settings_.init_cond_file + " at time " +
+              log::format_g(ic.header.time, 10) + "; the next snapshot is number " +
+              std::to_string(from_snapshot_ + 1));
+  }
 
   // Checks that need both the parameters and the ICs: all ranks hold the same header.
   std::optional<std::string> err;
@@ -194,7 +216,7 @@ void Simulation::prepare_output_dir() {
     std::error_code ec;
     // A complete generation of restart files (restartfiles/latest) belongs to a run that can
     // be resumed; a folder without it holds only an unfinished first write, and is replaced.
-    if (fs::exists(dir / "restartfiles" / "latest") && !overwrite_)
+    if (fs::exists(dir / "restartfiles" / "latest") && !overwrite_ && from_snapshot_ < 0)
       err = settings_.output_dir +
             ": holds restart files of an earlier run; starting from the ICs would overwrite "
             "it: resume it (RestartFlag 1), choose another OutputDir, or pass --overwrite";
@@ -202,7 +224,9 @@ void Simulation::prepare_output_dir() {
       err = settings_.output_dir + ": OutputDir exists and is not a directory";
     else if (!fs::create_directories(dir, ec) && ec)
       err = settings_.output_dir + ": cannot create OutputDir: " + ec.message();
-    if (!err) fs::remove_all(dir / "restartfiles", ec);  // the earlier run's, or unfinished
+    // The earlier run's restart files, or an unfinished write; RestartFlag 2 continues that run
+    // (its first restart files replace them).
+    if (!err && from_snapshot_ < 0) fs::remove_all(dir / "restartfiles", ec);
     if (!err) {
       try {
         params::write_used_values(params_, (dir / "parameters-usedvalues").string());
@@ -213,8 +237,13 @@ void Simulation::prepare_output_dir() {
   }
   err = comm_.agree_on_error(err);
   if (err) throw InputError(*err);
+  // RestartFlag 2 appends to the logs of the run it continues (GADGET-4), if they are there.
+  const std::vector<std::int64_t> sizes = from_snapshot_ >= 0
+                                              ? log::LogFiles::existing_sizes(settings_.output_dir)
+                                              : std::vector<std::int64_t>{};
   logs_ = std::make_unique<log::LogFiles>(settings_.output_dir, comm_.is_root(), timers_,
-                                          settings_.flush_cpu_time_diff);
+                                          settings_.flush_cpu_time_diff,
+                                          sizes.empty() ? nullptr : &sizes);
 }
 
 void Simulation::write_snapshot() {

@@ -52,6 +52,17 @@ LogFiles::LogFiles(const std::string& output_dir, bool is_root, const Timers& ti
   domain_ << "# Step Time max/mean(count) max/mean(cost)\n";
 }
 
+std::vector<std::int64_t> LogFiles::existing_sizes(const std::string& output_dir) {
+  std::vector<std::int64_t> out;
+  for (const char* name : kNames) {
+    std::error_code ec;
+    const auto n = std::filesystem::file_size(output_dir + "/" + name, ec);
+    if (ec) return {};
+    out.push_back(static_cast<std::int64_t>(n));
+  }
+  return out;
+}
+
 std::vector<std::int64_t> LogFiles::sizes() {
   std::vector<std::int64_t> out(kNames.size(), 0);
   if (!root_) return out;

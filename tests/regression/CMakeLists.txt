@@ -354,6 +354,11 @@ gadfly_regression(NAME regression.restart.ranks.evrard_sph SCRIPT restart.py NP 
 gadfly_regression(NAME regression.restart.ranks.lcdm_treepm SCRIPT restart.py NP 3 TIMEOUT 900
                   LABELS "regression;slow"
                   ARGS --case ranks --setup lcdm_treepm --np 2 --np-resume 3)
+# RestartFlag 2 N: from a snapshot in the middle of the run (~2 s).
+gadfly_regression(NAME regression.restart.snapshot.sedov_mfm SCRIPT restart.py NP 2
+                  EXE ${GADFLY_MFM3D} ARGS --case snapshot --setup sedov_mfm)
+gadfly_regression(NAME regression.restart.snapshot.evrard_sph SCRIPT restart.py NP 2
+                  ARGS --case snapshot --setup evrard_sph)
 gadfly_regression(NAME regression.restart.timelimit SCRIPT restart.py NP 2 EXE ${GADFLY_MFM3D}
                   ARGS --case timelimit --setup sedov_mfm --sedov-n 32 --limit 3)
 gadfly_regression(NAME regression.restart.timelimit30 SCRIPT restart.py NP 2 EXE ${GADFLY_MFM3D}

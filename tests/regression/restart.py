@@ -21,6 +21,9 @@ Cases (--case):
   ranks         A on --np ranks; the same run stopped half-way on --np ranks and resumed on
                 --np-resume: its final snapshot and energy are within 10x of the difference
                 between A and the uninterrupted run on --np-resume ranks (the spread).
+  snapshot      RestartFlag 2 N from a snapshot in the middle of A's run (in a copy of its
+                OutputDir without the later snapshots): the later snapshots are written again
+                with their numbers and equal A's (to round-off without gravity; see the check).
   kill          kill -9 (mpirun and every rank) --kills times at random points, 0-6 % of the
                 run after each start (every third as soon as a write begins), then to TimeMax, with
                 restart files every step (CpuTimeBetRestartFile 1e-9) and a snapshot every
@@ -365,6 +368,40 @@ def case_ranks(args, c, runner, work, base, log) -> None:
             "final total energy within 10 x the rank-count spread")
 
 
+def case_snapshot(args, c, runner, work, base, log) -> None:
+    ref, n_steps, _ = reference(args, runner, work, base, log)
+    snaps = snapshots(ref)
+    start = len(snaps) // 2  # a snapshot in the middle of the run
+    d = os.path.join(work, "S")
+    shutil.copytree(os.path.join(work, "A"), d)
+    for n in snaps[start + 1:]:
+        os.remove(os.path.join(d, "out", n))
+    pf = params_file(d, base)
+    rc, text = run_watched(runner, args.np, [pf, "2", str(start)], work, log)
+    c.check(rc == 0 and f"RESTART: starting from snapshot" in text,
+            f"RestartFlag 2 {start}: exit status {rc}")
+    out = os.path.join(d, "out")
+    c.check(snapshots(out) == snaps, f"the same snapshots, numbered on from {start + 1}")
+    worst = 0.0
+    for n in snaps[start + 1:]:
+        diff = field_differences(os.path.join(ref, n), os.path.join(out, n))
+        worst = max([worst] + list(diff.values()))
+        c.figure(f"{n}: largest |x - x_ref| / max |x_ref| {max(diff.values()):.2e} "
+                 f"({max(diff, key=diff.get)})")
+    # A snapshot holds the synchronised state, and an output time starts a new segment of the
+    # timeline in the uninterrupted run too. Without gravity nothing else is derived anew, and
+    # the continuation equals the uninterrupted run to round-off (measured 8e-16, Sedov MFM).
+    # With gravity the first force computation is GADGET's (a geometric pass, then the relative
+    # criterion with those forces) on a new tree, where the uninterrupted run used the last
+    # step's |a| and its kept tree: forces differ by up to ErrTolForceAcc for one step
+    # (measured 1.4e-7 in the LCDM box, 4.5e-4 in Evrard's densest particle). A start from the
+    # wrong snapshot, time or state is off by far more than these bounds.
+    tol = 1e-12 if not base.get("SelfGravityOn") else 1e-2
+    c.check(worst < tol, f"later snapshots equal the uninterrupted run's to {worst:.2e} < {tol:g}")
+    info = open(os.path.join(out, "info.txt")).read()
+    c.check(info.count("# Sync-Point") == 1, "info.txt appended to, not started over")
+
+
 def tree_checksums(out: str) -> Dict[str, str]:
     """Content checksums of every complete snapshot and restart generation in out."""
     sums: Dict[str, str] = {}
@@ -482,7 +519,7 @@ def main() -> None:
     ap.add_argument("--setup", default="sedov_mfm",
                     choices=("sedov_mfm", "evrard_sph", "lcdm_treepm"))
     ap.add_argument("--case", default="continuation",
-                    choices=("continuation", "timelimit", "kill", "ranks"))
+                    choices=("continuation", "timelimit", "kill", "ranks", "snapshot"))
     ap.add_argument("--np", type=int, default=2)
     ap.add_argument("--np-resume", type=int, default=3, help="ranks of the resumed run (ranks)")
     ap.add_argument("--limit", type=float, default=3.0, help="TimeLimitCPU of case timelimit")
@@ -497,7 +534,7 @@ def main() -> None:
     log = os.path.join(work, "gadfly.log")
     c = Checker(f"restart: {args.case}, {args.setup}, {args.np} rank(s)")
     {"continuation": case_continuation, "timelimit": case_timelimit,
-     "kill": case_kill, "ranks": case_ranks}[args.case](args, c, runner, work, base, log)
+     "kill": case_kill, "ranks": case_ranks, "snapshot": case_snapshot}[args.case](args, c, runner, work, base, log)
     c.finish()
 
 

@@ -1,4 +1,5 @@
-/// @file command_line.hpp  The command line of gadfly (GADGET-4 style: PARAMFILE [RestartFlag]).
+/// @file command_line.hpp  The command line of gadfly (GADGET-4 style: PARAMFILE [RestartFlag
+/// [N]]).
 #pragma once
 
 #include <optional>
@@ -15,6 +16,7 @@ struct CommandLine {
   Action action = Action::Run;
   std::string parameter_file;
   int restart_flag = 0;      ///< 0: from ICs; 1: from restart files; 2: from a snapshot
+  int snapshot_number = -1;  ///< RestartFlag 2: the snapshot NNN to start from
   bool overwrite = false;    ///< --overwrite: allow starting over an existing run
 };
 

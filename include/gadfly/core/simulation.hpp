@@ -39,6 +39,9 @@ class Simulation {
   Simulation(const mpi::Communicator& comm, params::ParameterSet params, bool overwrite);
   ~Simulation();
 
+  /// RestartFlag 2: the ICs are snapshot `number` of OutputDir, the run starts at its time, and
+  /// later snapshots are numbered from number + 1 (call before read_initial_conditions).
+  void start_from_snapshot(int number);
   /// Read and check the ICs, then prepare OutputDir; throws InputError on all ranks for bad
   /// input, before anything is written.
   void read_initial_conditions();
@@ -176,6 +179,7 @@ class Simulation {
   double wall_start_ = 0;
   double last_restart_wall_ = 0;       ///< when restart files were last written (or the job began)
   long long restart_generation_ = -1;  ///< number of the last generation of restart files
+  int from_snapshot_ = -1;             ///< RestartFlag 2: the snapshot the run starts from
   double last_step_wall_ = 0;
 };
 

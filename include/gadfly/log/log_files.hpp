@@ -49,6 +49,8 @@ class LogFiles {
            double flush_interval = 0, const std::vector<std::int64_t>* resume = nullptr);
   /// Flush every file and return their lengths in bytes (rank 0; zeros elsewhere).
   std::vector<std::int64_t> sizes();
+  /// The lengths of the log files in output_dir if all exist (to append to them), else empty.
+  static std::vector<std::int64_t> existing_sizes(const std::string& output_dir);
   /// Append a line to info.txt.
   void info(const StepInfo& s);
   /// Append the timers of this step to cpu.txt.
