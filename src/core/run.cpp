@@ -1,5 +1,6 @@
 // The main loop: one iteration per sync point of the integer timeline (DESIGN.md section 1).
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "gadfly/base/error.hpp"
@@ -59,19 +60,66 @@ void Simulation::run() {
   scheme_.report_run();
   entropy_switch_.report_run();
   report_gravity();
+  report_memory();
   log::info("END: reached TimeMax = " + std::to_string(settings_.time_max) + " after " +
             std::to_string(run_.step) + " steps");
 }
 
+namespace {
+/// One rank's memory figures (MaxMemSize, the MEMORY line).
+struct RankMemory {
+  double peak_mb;
+  long long particles;
+  int phase;  // index in the timers' phases of the phase in which the peak last grew (-1: none)
+};
+}  // namespace
+
 void Simulation::check_memory() {
-  // One collective per step: the largest peak memory over the ranks.
+  // One collective per step, only with a limit: every rank's peak and the phase it grew in.
   if (settings_.max_mem_size_mb <= 0) return;
-  const double peak = comm_.max(log::peak_resident_mb());
-  if (peak > double(settings_.max_mem_size_mb))
-    throw RunError("MaxMemSize: a rank's peak resident memory is " + log::format_g(peak, 4) +
-                   " MB after step " + std::to_string(run_.step) +
-                   ", above MaxMemSize = " + std::to_string(settings_.max_mem_size_mb) +
-                   " MB: raise MaxMemSize or run on more ranks");
+  int phase = -1;
+  for (std::size_t p = 0; p < timers_.phases().size(); ++p)
+    if (timers_.phases()[p] == timers_.peak_phase()) phase = int(p);
+  const auto all = comm_.allgather(RankMemory{std::max(timers_.peak_mb(), log::peak_resident_mb()),
+                                              (long long)particles_.size(), phase});
+  std::size_t worst = 0;
+  for (std::size_t r = 1; r < all.size(); ++r)
+    if (all[r].peak_mb > all[worst].peak_mb) worst = r;
+  const RankMemory& m = all[worst];
+  if (m.peak_mb <= double(settings_.max_mem_size_mb)) return;
+  const std::string in_phase =
+      m.phase >= 0 ? "in phase '" + timers_.phases()[std::size_t(m.phase)] + "'" : "at start-up";
+  throw RunError("MaxMemSize: rank " + std::to_string(worst) + "'s peak resident memory reached " +
+                 log::format_g(m.peak_mb, 4) + " MB " + in_phase + " of step " +
+                 std::to_string(run_.step) + " (" + std::to_string(m.particles) + " particles, " +
+                 log::format_g(m.peak_mb * 1048576.0 / double(std::max(m.particles, 1LL)), 4) +
+                 " bytes each), above MaxMemSize = " + std::to_string(settings_.max_mem_size_mb) +
+                 " MB: raise MaxMemSize or run on more ranks");
+}
+
+void Simulation::report_memory() {
+  std::size_t bytes_all = 0, bytes_gas = 0;  // the particle store's own bytes per particle
+  particles_.for_each_column([&](const char*, auto& c) {
+    bytes_all += sizeof(typename std::decay_t<decltype(c)>::value_type);
+  });
+  particles_.for_each_gas_column([&](const char*, auto& c) {
+    bytes_gas += sizeof(typename std::decay_t<decltype(c)>::value_type);
+  });
+  const auto all =
+      comm_.allgather(RankMemory{log::peak_resident_mb(), (long long)particles_.size(), -1});
+  double lo = HUGE_VAL, hi = 0, per_lo = HUGE_VAL, per_hi = 0;
+  for (const RankMemory& m : all) {
+    lo = std::min(lo, m.peak_mb);
+    hi = std::max(hi, m.peak_mb);
+    const double per = m.peak_mb * 1048576.0 / double(std::max(m.particles, 1LL));
+    per_lo = std::min(per_lo, per);
+    per_hi = std::max(per_hi, per);
+  }
+  log::info("MEMORY: peak resident memory per rank " + log::format_g(lo, 4) + " to " +
+            log::format_g(hi, 4) + " MB, " + log::format_g(per_lo, 4) + " to " +
+            log::format_g(per_hi, 4) + " bytes per local particle (the particle store holds " +
+            std::to_string(bytes_all) + " bytes per particle and " + std::to_string(bytes_gas) +
+            " more per gas particle)");
 }
 
 bool Simulation::run_control() {
@@ -108,6 +156,7 @@ bool Simulation::run_control() {
   comm_.broadcast(decision);
   if (decision[0]) write_restart_files(why);
   if (!decision[1]) return false;
+  report_memory();
   log::info("END: stopped by " + why + " at time " + log::format_g(current_time(), 10) + " after " +
             std::to_string(run_.step) +
             " steps, before TimeMax = " + log::format_g(settings_.time_max, 10) +

@@ -19,7 +19,16 @@ void Timers::stop() {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - since_).count();
   step_[running_] += dt;
   total_[running_] += dt;
+  note_peak(std::size_t(running_));
   running_ = -1;
+}
+
+void Timers::note_peak(std::size_t p) {
+  const double m = peak_resident_mb();  // getrusage: about a microsecond
+  if (m > peak_mb_) {
+    peak_mb_ = m;
+    peak_phase_ = static_cast<int>(p);
+  }
 }
 
 void Timers::new_step() {

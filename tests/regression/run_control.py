@@ -13,7 +13,8 @@ Cases (--case):
                conserves to round-off, so the floor is the only source). MinGasTemp for the same
                u_min (neutral mu) gives the same floor and the same run.
   maxmem       MaxMemSize 1 (MB): the run stops after its first step with one message naming
-               the key, exit status non-zero.
+               the key, the rank, the phase and the sizes, exit status non-zero; with a large
+               limit the run ends with the MEMORY line (peak bytes per particle per rank).
   activefrac   1D MFM Sod tube on 2 ranks with DomainImbalanceTolerance 1 (rebalance at any
                imbalance): ActivePartFracForNewDomainDecomp 1 allows new decompositions only at
                sync points where every particle is active, so there are fewer than with 0.
@@ -188,9 +189,25 @@ def case_maxmem(args, c: Checker) -> None:
     c.check(r.returncode != 0, f"exit status {r.returncode} != 0")
     n = text.count("above MaxMemSize = 1 MB")
     c.check(n == 1, f"one message naming MaxMemSize ({n} found)")
+    m = re.search(r"MaxMemSize: rank \d+'s peak resident memory reached \S+ MB in phase '(\w+)' "
+                  r"of step \d+ \((\d+) particles, (\S+) bytes each\)", text)
+    c.check(m is not None, "the message names the rank, the phase and the sizes")
+    if m:
+        c.figure(f"MaxMemSize 1: phase '{m.group(1)}', {m.group(2)} particles, "
+                 f"{m.group(3)} bytes each")
     p["MaxMemSize"] = 100000
     r, out, _ = run(runner, 2, os.path.join(work, "large"), p)
     c.check(r.returncode == 0, f"MaxMemSize 100000: exit status {r.returncode} == 0")
+    m = re.search(r"^MEMORY: peak resident memory per rank (\S+) to (\S+) MB, (\S+) to (\S+) "
+                  r"bytes per local particle \(the particle store holds (\d+) bytes", r.stdout,
+                  re.M)
+    c.check(m is not None, "the MEMORY line at the end of the run")
+    if m:
+        c.figure(m.group(0))
+        # The process's resident memory holds the store and more (the MPI library alone is
+        # tens of MB), so per particle it is at least the store's bytes.
+        c.check(float(m.group(3)) >= int(m.group(5)),
+                "peak bytes per particle >= the store's bytes per particle")
 
 
 def case_activefrac(args, c: Checker) -> None:

@@ -76,7 +76,11 @@ class Simulation {
   void write_snapshot();
   void write_statistics();
   void log_step();
+  /// MaxMemSize: stop (RunError on all ranks) once a rank's peak resident memory exceeds it,
+  /// naming the rank, the phase in which the peak grew, and the sizes (collective).
   void check_memory();
+  /// The MEMORY line: peak resident memory per rank and per local particle (collective).
+  void report_memory();
   /// Restart files and stops (GADGET-4's run control); true if the run stops now.
   bool run_control();
   /// Write this step's restart files (collective): a new generation in OutputDir/restartfiles,

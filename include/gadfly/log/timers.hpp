@@ -24,11 +24,19 @@ class Timers {
   void add(std::size_t p, double seconds) {
     step_[p] += seconds;
     total_[p] += seconds;
+    note_peak(p);
   }
   /// Forget the per-step values (call after logging a step).
   void new_step();
   /// Phase names.
   const std::vector<std::string>& phases() const { return names_; }
+  /// This process's peak resident memory in MB as last seen at the end of a phase, and the
+  /// phase in which it last grew ("" before any): MaxMemSize names that phase.
+  double peak_mb() const { return peak_mb_; }
+  const std::string& peak_phase() const {
+    static const std::string none;
+    return peak_phase_ < 0 ? none : names_[peak_phase_];
+  }
   /// Every phase's total seconds, and back (restart files; false if the count differs).
   const std::vector<double>& totals() const { return total_; }
   bool restore_totals(const std::vector<double>& t) {
@@ -40,7 +48,11 @@ class Timers {
  private:
   std::vector<std::string> names_;
   std::vector<double> step_, total_;
+  void note_peak(std::size_t p);
+
   int running_ = -1;
+  double peak_mb_ = 0;
+  int peak_phase_ = -1;
   std::chrono::steady_clock::time_point since_;
 };
 
