@@ -6,7 +6,9 @@ set(GADFLY_MPIEXEC ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG})
 # core 0, so two 1-rank tests run by ctest -j2 shared core 0 at half speed each (measured: 50 %
 # CPU each) while the other core idled; unbound, the kernel spreads them.
 set(GADFLY_MPIEXEC_FLAGS --oversubscribe --allow-run-as-root --bind-to none)
-set(GADFLY_MPI_ENV "OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+# The sanitizer runs (build/debug, below): Open MPI's own allocations live to the end of the
+# process, so leak checking is off; UBSan stops at its first report, so that a test fails on it.
+set(GADFLY_MPI_ENV "OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;ASAN_OPTIONS=detect_leaks=0;UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
 # For the Python drivers of the regression suites (gadfly_regression() in
 # regression/CMakeLists.txt): the launcher and its flags as one word list each, and the folder
 # of their shared helpers (gadfly_testlib.py, check_summaries.py).
@@ -30,6 +32,24 @@ foreach(src ${GADFLY_UNIT_TESTS})
                          ENVIRONMENT "${GADFLY_MPI_ENV}")
   endforeach()
 endforeach()
+
+# Sanitizers: the unit tests of the debug preset (AddressSanitizer + UBSan, -O1; scripts/test.sh
+# builds it) on 1 and 2 ranks, registered in this build so that the default suite runs them
+# (label sanitize; about 2.5 min on 2 cores). Sanitizer regressions are in regression/.
+set(GADFLY_DEBUG_DIR ${CMAKE_SOURCE_DIR}/build/debug)
+if(NOT GADFLY_SANITIZE)
+  foreach(src ${GADFLY_UNIT_TESTS})
+    get_filename_component(name ${src} NAME_WE)
+    foreach(np 1 2)
+      add_test(NAME sanitize.unit.${name}.np${np}
+               COMMAND ${GADFLY_MPIEXEC} ${np} ${GADFLY_MPIEXEC_FLAGS}
+                       ${GADFLY_DEBUG_DIR}/tests/${name})
+      set_tests_properties(sanitize.unit.${name}.np${np} PROPERTIES
+                           LABELS "sanitize;unit;mpi" PROCESSORS ${np} TIMEOUT 600
+                           ENVIRONMENT "${GADFLY_MPI_ENV}")
+    endforeach()
+  endforeach()
+endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regression/CMakeLists.txt)
   add_subdirectory(regression)

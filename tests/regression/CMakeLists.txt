@@ -317,6 +317,22 @@ foreach(group params ics cmdline)
                     LABELS "regression;errors" ARGS --group ${group})
 endforeach()
 
+# Sanitizers: bad input (the parameter, IC and command-line cases) and restart continuation
+# (SPH Evrard with gravity, 1 and 2 ranks) run by the debug preset's executable (AddressSanitizer
+# + UBSan, build/debug; about 1 min each).
+if(NOT GADFLY_SANITIZE)
+  foreach(group params ics cmdline)
+    gadfly_regression(NAME regression.sanitize.errors.${group} SCRIPT run_errors.py NP 2
+                      EXE ${GADFLY_DEBUG_DIR}/gadfly LABELS "regression;sanitize;errors"
+                      TIMEOUT 900 ARGS --group ${group})
+  endforeach()
+  foreach(np 1 2)
+    gadfly_regression(NAME regression.sanitize.restart.evrard_sph.np${np} SCRIPT restart.py
+                      NP ${np} EXE ${GADFLY_DEBUG_DIR}/gadfly LABELS "regression;sanitize"
+                      TIMEOUT 900 ARGS --setup evrard_sph --np ${np})
+  endforeach()
+endif()
+
 # 6. Run-control and thermal parameters act (InitGasTemp, MinEgySpec/MinGasTemp, MaxMemSize,
 #    ActivePartFracForNewDomainDecomp; TimeLimitCPU in the restart tests below). The 1D cases use the mfm-1d executable
 #    (scripts/test.sh builds it): MFM conserves energy to round-off, which the checks rely on.

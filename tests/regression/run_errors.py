@@ -290,7 +290,8 @@ def run_case(case: Case, env: Env, runner: Runner, np_: int, work: str) -> List[
             problems.append(f"{tag}: {n_err} lines start with '{ERROR_PREFIX}', expected 1")
         if not any(l.startswith(ERROR_PREFIX) for l in r.stderr.splitlines()):
             problems.append(f"{tag}: the error line is not on stderr")
-        for bad in ("MPI_ABORT", "gadfly: run stopped", "unexpected error", "Segmentation"):
+        for bad in ("MPI_ABORT", "gadfly: run stopped", "unexpected error", "Segmentation",
+                    "AddressSanitizer", "runtime error:"):
             if bad in both:
                 problems.append(f"{tag}: output contains {bad!r}")
         msg = error_block(r.stderr)
