@@ -24,6 +24,7 @@ set_property(CACHE GADFLY_LIMITER PROPERTY STRINGS GIZMO AREPO TVD NONE)
 option(GADFLY_NATIVE "Compile with -march=native (builds run where they are compiled)" ON)
 option(GADFLY_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(GADFLY_BUILD_TESTS "Build the GoogleTest unit tests and register the ctest suite" ON)
+option(GADFLY_FUZZ "Build the libFuzzer targets of tests/fuzz (clang++; preset fuzz)" OFF)
 
 if(NOT GADFLY_DIM MATCHES "^[123]$")
   message(FATAL_ERROR "GADFLY_DIM=${GADFLY_DIM}: expected 1, 2 or 3 (set -DGADFLY_DIM=3)")
@@ -148,12 +149,15 @@ target_include_directories(gadfly_options INTERFACE ${CMAKE_SOURCE_DIR}/include 
 # it), so loops with sqrt vectorise instead of calling libm per element.
 target_compile_options(gadfly_options INTERFACE -Wall -Wextra -Wno-unused-parameter -fopenmp-simd
                                                 -fno-math-errno)
-if(GADFLY_NATIVE AND NOT GADFLY_SANITIZE)
+if(GADFLY_NATIVE AND NOT GADFLY_SANITIZE AND NOT GADFLY_FUZZ)
   target_compile_options(gadfly_options INTERFACE -march=native)
 endif()
-if(GADFLY_SANITIZE)
+if(GADFLY_SANITIZE OR GADFLY_FUZZ)
   target_compile_options(gadfly_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(gadfly_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(GADFLY_FUZZ)  # coverage instrumentation of the library for libFuzzer
+  target_compile_options(gadfly_options INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
 # The library: every module folder under src/ except app/.
@@ -173,4 +177,7 @@ target_link_libraries(gadfly PRIVATE gadfly_lib)
 if(GADFLY_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(GADFLY_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -10,7 +10,8 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 DEB_PACKAGES=(build-essential cmake ninja-build pkg-config git
   openmpi-bin libopenmpi-dev libhdf5-dev libgsl-dev libfftw3-dev libfftw3-mpi-dev
-  libeigen3-dev libgtest-dev python3 python3-pip python3-venv)
+  libeigen3-dev libgtest-dev python3 python3-pip python3-venv
+  clang libclang-rt-14-dev)  # clang and libFuzzer: the fuzz preset (tests/fuzz)
 
 missing=()
 for p in "${DEB_PACKAGES[@]}"; do

@@ -12,8 +12,9 @@ JOBS="${GADFLY_JOBS:-$(nproc)}"
 # regression problems; mfm, mfm-1d, mfm-2d: the MFM executables (no unit tests of their own:
 # the MFM headers are unit-tested in release); mfm-1d-exact, mfm-1d-hll, mfm-1d-nolimiter: the
 # other Riemann solvers, limiters and kernels, run end to end by tests/regression_configs;
-# debug: AddressSanitizer + UBSan, whose unit tests and executable the sanitize.* tests run.
-for preset in ${GADFLY_TEST_PRESETS:-release sph-1d sph-2d mfm mfm-1d mfm-2d mfm-1d-exact mfm-1d-hll mfm-1d-nolimiter debug}; do
+# debug: AddressSanitizer + UBSan, whose unit tests and executable the sanitize.* tests run;
+# fuzz: the libFuzzer targets (clang) of the fuzz.* tests.
+for preset in ${GADFLY_TEST_PRESETS:-release sph-1d sph-2d mfm mfm-1d mfm-2d mfm-1d-exact mfm-1d-hll mfm-1d-nolimiter debug fuzz}; do
   cmake --preset "$preset" -DPython3_EXECUTABLE="$PY" >/dev/null
   cmake --build --preset "$preset" -j "$JOBS"
 done

@@ -51,6 +51,30 @@ if(NOT GADFLY_SANITIZE)
   endforeach()
 endif()
 
+# Fuzzing: the libFuzzer targets of the fuzz preset (clang, ASan + UBSan; scripts/test.sh builds
+# it) on their seed corpora in fuzz/corpus: 2000 cases each in the default suite (~10 s), 1e5
+# each on request (label slow; 5-8 min each on one core). A crash or sanitizer report fails the
+# test and leaves the input in the test's work folder.
+set(GADFLY_FUZZ_DIR ${CMAKE_SOURCE_DIR}/build/fuzz/tests/fuzz)
+if(NOT GADFLY_SANITIZE)
+  foreach(target params ic restart)
+    foreach(runs 2000 100000)
+      set(test fuzz.${target})
+      set(labels fuzz)
+      if(runs GREATER 2000)
+        set(test fuzz.${target}.1e5)
+        set(labels "fuzz;slow")
+      endif()
+      add_test(NAME ${test}
+               COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh
+                       ${GADFLY_FUZZ_DIR}/fuzz_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target}
+                       ${CMAKE_CURRENT_BINARY_DIR}/${test} ${runs})
+      set_tests_properties(${test} PROPERTIES LABELS "${labels}" TIMEOUT 3600
+                           ENVIRONMENT "${GADFLY_MPI_ENV}")
+    endforeach()
+  endforeach()
+endif()
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regression/CMakeLists.txt)
   add_subdirectory(regression)
   # MFM regressions and the extremes suite run the executables of the mfm presets

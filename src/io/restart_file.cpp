@@ -40,11 +40,16 @@ std::pair<hid_t, hid_t> hdf5_types() {
   if constexpr (std::is_same_v<S, std::int8_t>) return {H5T_NATIVE_INT8, H5T_STD_I8LE};
 }
 
-/// The build configuration as one line, compared on reading.
+/// The build configuration as one line, compared on reading: what fixes the columns and their
+/// meaning (dimension, precision, scheme, kernel, solver, ...), not the build's name, type,
+/// version or commit (the format version covers the layout), so that a debug or sanitizer build
+/// resumes a release build's run.
 std::string configuration_line() {
   std::string s;
   for (const auto& [name, value] : build_configuration())
-    if (name != "GADFLY_GIT_HASH") s += name + "=" + value + " ";
+    if (name != "GADFLY_GIT_HASH" && name != "GADFLY_CONFIG_NAME" && name != "GADFLY_BUILD_TYPE" &&
+        name != "GADFLY_VERSION")
+      s += name + "=" + value + " ";
   return s;
 }
 
@@ -138,6 +143,23 @@ void read_record(hid_t file, RunRecord& run, const std::string& where) {
   }
 }
 
+// A file attribute that must hold one integer (a damaged file may hold none, or several).
+long long one_integer(hid_t file, const char* name, const std::string& where) {
+  if (!h5::has_attribute(file, name))
+    throw InputError(where + ": attribute '" + name + "' is missing");
+  const std::vector<long long> v = h5::read_attribute_int64(file, name);
+  if (v.size() != 1)
+    throw InputError(where + ": attribute '" + name + "' holds " + std::to_string(v.size()) +
+                     " values, expected one integer");
+  return v[0];
+}
+
+std::string text_attribute(hid_t file, const char* name, const std::string& where) {
+  if (!h5::has_attribute(file, name))
+    throw InputError(where + ": attribute '" + name + "' is missing");
+  return h5::read_attribute_string(file, name);
+}
+
 template <class Map>
 const typename Map::mapped_type& find_in(const Map& m, const std::string& name,
                                          const std::string& where) {
@@ -198,26 +220,26 @@ RestartOrigin read_restart_file(const std::string& path, particles::ParticleStor
     h5::H5Handle file = h5::open_file(path, false);
     if (!h5::has_attribute(file.get(), "Complete"))
       throw InputError(where + " is incomplete (its writer stopped before the end)");
-    const long long version = h5::read_attribute_int64(file.get(), "FormatVersion").at(0);
+    const long long version = one_integer(file.get(), "FormatVersion", where);
     if (version != kRestartFormatVersion)
       throw InputError(where + ": format version " + std::to_string(version) + ", expected " +
                        std::to_string(kRestartFormatVersion));
-    const std::string config = h5::read_attribute_string(file.get(), "BuildConfiguration");
+    const std::string config = text_attribute(file.get(), "BuildConfiguration", where);
     if (config != configuration_line())
       throw InputError(where + " belongs to another build configuration: '" + config +
                        "', this build is '" + configuration_line() + "'");
-    const std::string sets = h5::read_attribute_string(file.get(), "ColumnSets");
+    const std::string sets = text_attribute(file.get(), "ColumnSets", where);
     if (sets != column_sets(p))
       throw InputError(where + " holds the column sets '" + sets + "', this run needs '" +
                        column_sets(p) + "' (other parameters?)");
-    const long long n = h5::read_attribute_int64(file.get(), "NumPart").at(0);
-    const long long n_gas = h5::read_attribute_int64(file.get(), "NumGas").at(0);
+    const long long n = one_integer(file.get(), "NumPart", where);
+    const long long n_gas = one_integer(file.get(), "NumGas", where);
     if (n < 0 || n_gas < 0 || n_gas > n)
       throw InputError(where + ": NumPart " + std::to_string(n) + " and NumGas " +
                        std::to_string(n_gas) + " are inconsistent");
     RestartOrigin origin;
-    origin.rank = int(h5::read_attribute_int64(file.get(), "Rank").at(0));
-    origin.num_ranks = int(h5::read_attribute_int64(file.get(), "NumRanks").at(0));
+    origin.rank = int(one_integer(file.get(), "Rank", where));
+    origin.num_ranks = int(one_integer(file.get(), "NumRanks", where));
     h5::H5Handle all = h5::open_group(file.get(), "Particles");
     p.for_each_column(
         [&](const char* name, auto& c) { read_column(all.get(), name, c, std::size_t(n), where); });
