@@ -280,10 +280,12 @@ void Simulation::write_snapshot() {
     for (std::size_t i = 0; i < particles_.size(); ++i)
       for (int d = 0; d < 3; ++d) particles_.acc_grav[i][d] += particles_.acc_pm[i][d];
   }
+  const double t0 = log::wall_seconds();
   io::write_snapshot(comm_, spec, particles_);
+  const double seconds = log::wall_seconds() - t0;
   if (!short_range.empty()) particles_.acc_grav = std::move(short_range);
   log::info("SNAPSHOT: wrote " + io::snapshot_path(spec, 0) + " at time " +
-            std::to_string(spec.time));
+            std::to_string(spec.time) + " (" + log::format_g(seconds, 3) + " s)");
   ++run_.snapshot_number;
   run_.last_snapshot_time = spec.time;
 }
