@@ -10,11 +10,13 @@ Each case is a short run that writes restart files at every step (CpuTimeBetRest
   generation on disk (every rank's file);
 * snapshot: the same for the snapshots (the SNAPSHOT lines; files in the GADGET-4 HDF5 layout,
   written by the ranks in turn);
-* read: wall seconds of resuming from the last generation (RestartFlag 1, to the first progress
-  line: MPI start-up, the read, the set-up of the run), per particle.
+* resume: wall seconds of resuming from the last generation (RestartFlag 1: the RESTART line's
+  time, reading the files and setting the run up again, the rebuild of a kept gravity tree
+  included), per particle.
 
 Cases: an SPH gas lattice (3D, the release build), the same with MFM (build/mfm), and a dark
-matter lattice with self-gravity (the release build). This is a benchmark, never a test: the
+matter lattice with self-gravity (the release build; the geometric criterion, since a lattice
+has no accelerations for the relative one). This is a benchmark, never a test: the
 figures depend on the machine, its disk and its load.
 
     python3 scripts/bench_restart.py [--n 32 48] [--ranks 2] [--workdir bench_restart]
@@ -79,11 +81,13 @@ def case(label, exe, n, ptype, extra, args):
     params = open(os.path.join(d, "run.param")).read().replace("TimeMax 0.004\n", "")
     with open(os.path.join(d, "run.param"), "w") as f:
         f.write(params)
-    _, first = run(mpi + ["run.param", "1"], d)
+    text, _ = run(mpi + ["run.param", "1"], d)
+    m = re.search(r"^RESTART: resumed from .* particles, (\S+) s\)$", text, re.M)
+    first = float(m.group(1)) if m else float("nan")
     npart = n ** 3
     mean = lambda v: sum(v) / len(v) if v else float("nan")
     return (label, npart, len(restart), 1e6 * mean(restart) / npart, gen / npart,
-            1e6 * mean(snaps) / npart, snap / npart, 1e6 * (first or float("nan")) / npart)
+            1e6 * mean(snaps) / npart, snap / npart, 1e6 * first / npart)
 
 
 def main() -> None:
@@ -99,7 +103,8 @@ def main() -> None:
         rows.append(case("SPH gas", release, n, 0, {}, args))
         rows.append(case("MFM gas", mfm, n, 0, {}, args))
         rows.append(case("DM, self-gravity", release, n, 1,
-                         {"SelfGravityOn": 1, "SofteningComovingClass1": 0.3 / n}, args))
+                         {"SelfGravityOn": 1, "SofteningComovingClass1": 0.3 / n,
+                          "TypeOfOpeningCriterion": 0}, args))
     print(f"{args.ranks} ranks; restart files every step (us per particle: wall)")
     print("| case | particles | restarts | restart us/p | restart B/p | snapshot us/p | "
           "snapshot B/p | resume us/p |")

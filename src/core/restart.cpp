@@ -149,6 +149,7 @@ void Simulation::write_restart_files(const std::string& why) {
 }
 
 void Simulation::resume() {
+  const double t0 = log::wall_seconds();
   const std::string root = restart_root(settings_.output_dir);
   const std::string latest = root + "/latest";
   // Which generation is current, and how many ranks wrote it (rank 0 reads, all learn).
@@ -303,7 +304,8 @@ void Simulation::resume() {
               "the run goes on equal to an uninterrupted one to round-off, not bit for bit");
   log::info("RESTART: resumed from " + dir + " at step " + std::to_string(run_.step) + ", time " +
             log::format_g(current_time(), 10) + " (" +
-            std::to_string(comm_.sum(static_cast<long long>(particles_.size()))) + " particles)");
+            std::to_string(comm_.sum(static_cast<long long>(particles_.size()))) + " particles, " +
+            log::format_g(log::wall_seconds() - t0, 3) + " s)");
 }
 
 }  // namespace gadfly
