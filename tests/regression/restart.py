@@ -5,7 +5,7 @@ Set-ups (--setup), each small enough for the default suite:
 
   sedov_mfm    3D Sedov blast, 16^3 (--sedov-n), MFM (build/mfm), with wake-ups;
   evrard_sph   Evrard collapse, ~1500 particles, SPH with self-gravity (kept and refreshed tree);
-  lcdm_treepm  comoving 2 x 16^3 LCDM box, TreePM (PMGRID 32) + SPH, z = 49 to 13.
+  lcdm_treepm  comoving 2 x 16^3 LCDM box, TreePM (PMGRID 32) + SPH, z = 49 to 19.
 
 Cases (--case):
 
@@ -76,7 +76,7 @@ def make_setup(args, work: str) -> Dict[str, object]:
                         "cosmo", "--n", "16", "--box", "50", "--z-start", "49", "--gas", "-o",
                         ic, "-q"], check=True)
         return {"InitCondFile": ic, "ComovingIntegrationOn": 1, "TimeBegin": 0.02,
-                "TimeMax": 0.07, "TimeOfFirstSnapshot": 0.04, "TimeBetSnapshot": 1.5,
+                "TimeMax": 0.05, "TimeOfFirstSnapshot": 0.03, "TimeBetSnapshot": 1.3,
                 "TimeBetStatistics": 1.1, "Omega0": 0.3089, "OmegaLambda": 0.6911,
                 "OmegaBaryon": 0.0486, "HubbleParam": 0.6774, "SelfGravityOn": 1, "PMGRID": 32,
                 "SofteningComovingClass0": 52.0, "SofteningComovingClass1": 52.0,
