@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <type_traits>
 
 #include "gadfly/base/error.hpp"
@@ -226,10 +227,10 @@ void Simulation::resume() {
       else
         v = static_cast<T>(rec.integer(name, where)[0]);
     });
-    if (rec.integer("GravityTreeKept", where).at(0) != 0) {
-      rec.real("GravityTreeCube", where);
-      rec.integer("GravityTreeKeys", where);
-    }
+    if (rec.integer("GravityTreeKept", where).at(0) != 0 &&
+        (rec.real("GravityTreeCube", where).size() != 4 ||
+         rec.integer("GravityTreeKeys", where).size() != particles_.size()))
+      throw InputError(where + ": the kept gravity tree's record does not fit the particles");
     rec.integer("LogSizes", where);
     const auto& b = rec.real("Box", where);
     const auto& bp = rec.integer("BoxPeriodic", where);
@@ -258,6 +259,8 @@ void Simulation::resume() {
       throw InputError(where + ": the timers or the report counters have another layout");
   } catch (const InputError& e) {
     err = e.what();
+  } catch (const std::out_of_range&) {  // an array of the record shorter than it must be
+    err = "restart file '" + path + "': an array of group Run is shorter than this version reads";
   }
   err = comm_.agree_on_error(err);
   if (err) throw InputError(*err);
