@@ -299,7 +299,13 @@ void Simulation::resume() {
   }
   err = comm_.agree_on_error(err);
   if (err) throw InputError(*err);
-  if (!same_ranks)  // the decomposition follows at the first rebuild of the gravity tree
+  // At a segment's end the next phase is close_segment, which the domain is not updated
+  // before: decompose now (every particle is active there, so the tree is rebuilt anyway).
+  if (!same_ranks && at_segment_end()) {
+    grav_tree_.clear();
+    decomposition_.decompose(comm_, box_, particles_);
+  }
+  if (!same_ranks)  // otherwise the decomposition follows at the first rebuild of the tree
     log::info("RESTART: the files were written by " + std::to_string(writers) +
               " rank(s), this run has " + std::to_string(ranks) +
               " (each reads a contiguous share of them): a new domain decomposition follows at "
