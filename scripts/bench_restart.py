@@ -63,10 +63,13 @@ def case(label, exe, n, ptype, extra, args):
     ic = os.path.join(d, "ics")
     subprocess.run([sys.executable, os.path.join(ROOT, "ics", "make_ics.py"), "lattice",
                     "--n", str(n), "--ptype", str(ptype), "-o", ic, "-q"], check=True)
-    with open(os.path.join(d, "run.param"), "w") as f:
-        f.write(f"InitCondFile {ic}\nOutputDir out\nTimeBegin 0\nTimeMax 0.004\n"
-                f"TimeBetSnapshot 0.004\nMaxSizeTimestep 0.001\nCpuTimeBetRestartFile 1e-9\n"
-                + "".join(f"{k} {v}\n" for k, v in extra.items()))
+    def write_params(t_max: float) -> None:
+        with open(os.path.join(d, "run.param"), "w") as f:
+            f.write(f"InitCondFile {ic}\nOutputDir out\nTimeBegin 0\nTimeMax {t_max}\n"
+                    f"TimeBetSnapshot 0.004\nMaxSizeTimestep 0.001\nCpuTimeBetRestartFile 1e-9\n"
+                    + "".join(f"{k} {v}\n" for k, v in extra.items()))
+
+    write_params(0.004)
     mpi = ["mpirun", "--oversubscribe", "-np", str(args.ranks), exe]
     text, _ = run(mpi + ["run.param"], d)
     restart = [float(x) for x in re.findall(r"^RESTART: wrote .*, (\S+) s$", text, re.M)]
@@ -76,11 +79,7 @@ def case(label, exe, n, ptype, extra, args):
     gen = du(os.path.join(out, "restartfiles", f"gen_{int(latest):06d}"))
     snap = os.path.getsize(os.path.join(out, "snapshot_000.hdf5"))
     # Resume from the last generation: the time to the first progress line.
-    with open(os.path.join(d, "run.param"), "a") as f:
-        f.write("TimeMax 0.006\n")
-    params = open(os.path.join(d, "run.param")).read().replace("TimeMax 0.004\n", "")
-    with open(os.path.join(d, "run.param"), "w") as f:
-        f.write(params)
+    write_params(0.006)  # TimeMax may grow on restart
     text, _ = run(mpi + ["run.param", "1"], d)
     m = re.search(r"^RESTART: resumed from .* particles, (\S+) s\)$", text, re.M)
     first = float(m.group(1)) if m else float("nan")

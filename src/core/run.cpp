@@ -77,9 +77,7 @@ struct RankMemory {
 void Simulation::check_memory() {
   // One collective per step, only with a limit: every rank's peak and the phase it grew in.
   if (settings_.max_mem_size_mb <= 0) return;
-  int phase = -1;
-  for (std::size_t p = 0; p < timers_.phases().size(); ++p)
-    if (timers_.phases()[p] == timers_.peak_phase()) phase = int(p);
+  const int phase = timers_.peak_phase();
   const auto all = comm_.allgather(RankMemory{std::max(timers_.peak_mb(), log::peak_resident_mb()),
                                               (long long)particles_.size(), phase});
   std::size_t worst = 0;

@@ -498,6 +498,10 @@ def case_kill(args, c, runner, work, base, log) -> None:
              f"inside a snapshot write (a temporary file left behind); {resumed} resumptions; "
              f"uninterrupted run {t_run:.1f} s, {n_steps} steps")
     c.check(kills >= args.kills, f"{kills} kills >= {args.kills}")
+    # CpuTimeBetRestartFile 1e-9 writes restart files at every step, so nearly every killed run
+    # had some to resume from (measured: 20 of 20).
+    c.check(resumed >= args.kills // 2,
+            f"CpuTimeBetRestartFile acts: {resumed} resumptions >= {args.kills // 2}")
     c.check(inside_restart > 0 and inside_snapshot > 0,
             "kills inside a restart write and inside a snapshot write")
     c.check(not changed, "no complete output changed after a kill"

@@ -31,12 +31,9 @@ class Timers {
   /// Phase names.
   const std::vector<std::string>& phases() const { return names_; }
   /// This process's peak resident memory in MB as last seen at the end of a phase, and the
-  /// phase in which it last grew ("" before any): MaxMemSize names that phase.
+  /// index of the phase in which it last grew (-1 before any): MaxMemSize names that phase.
   double peak_mb() const { return peak_mb_; }
-  const std::string& peak_phase() const {
-    static const std::string none;
-    return peak_phase_ < 0 ? none : names_[peak_phase_];
-  }
+  int peak_phase() const { return peak_phase_; }
   /// Every phase's total seconds, and back (restart files; false if the count differs).
   const std::vector<double>& totals() const { return total_; }
   bool restore_totals(const std::vector<double>& t) {
