@@ -25,6 +25,7 @@ option(GADFLY_NATIVE "Compile with -march=native (builds run where they are comp
 option(GADFLY_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(GADFLY_BUILD_TESTS "Build the GoogleTest unit tests and register the ctest suite" ON)
 option(GADFLY_FUZZ "Build the libFuzzer targets of tests/fuzz (clang++; preset fuzz)" OFF)
+option(GADFLY_OPENMP "Threads within a rank (OpenMP; OMP_NUM_THREADS, default 1)" ON)
 
 if(NOT GADFLY_DIM MATCHES "^[123]$")
   message(FATAL_ERROR "GADFLY_DIM=${GADFLY_DIM}: expected 1, 2 or 3 (set -DGADFLY_DIM=3)")
@@ -149,6 +150,10 @@ target_include_directories(gadfly_options INTERFACE ${CMAKE_SOURCE_DIR}/include 
 # it), so loops with sqrt vectorise instead of calling libm per element.
 target_compile_options(gadfly_options INTERFACE -Wall -Wextra -Wno-unused-parameter -fopenmp-simd
                                                 -fno-math-errno)
+if(GADFLY_OPENMP)
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+  target_link_libraries(gadfly_options INTERFACE OpenMP::OpenMP_CXX)
+endif()
 if(GADFLY_NATIVE AND NOT GADFLY_SANITIZE AND NOT GADFLY_FUZZ)
   target_compile_options(gadfly_options INTERFACE -march=native)
 endif()

@@ -10,6 +10,7 @@
 #include "gadfly/app/command_line.hpp"
 #include "gadfly/base/config_info.hpp"
 #include "gadfly/base/error.hpp"
+#include "gadfly/base/threads.hpp"
 #include "gadfly/build_config.hpp"
 #include "gadfly/core/simulation.hpp"
 #include "gadfly/git_hash.hpp"
@@ -47,7 +48,8 @@ params::ParameterSet read_parameters(const mpi::Communicator& comm, const std::s
 void print_banner(const mpi::Communicator& comm) {
   std::ostringstream b;
   b << "gadfly " << config::kVersion << " (git " << config::kGitHash << "), " << comm.size()
-    << " MPI rank" << (comm.size() > 1 ? "s" : "") << "\nconfiguration:\n";
+    << " MPI rank" << (comm.size() > 1 ? "s" : "") << " x " << threads::count() << " thread"
+    << (threads::count() > 1 ? "s" : "") << " (OMP_NUM_THREADS)\nconfiguration:\n";
   for (const auto& [name, value] : build_configuration()) b << "  " << name << "=" << value << "\n";
   log::info(b.str());
 }
@@ -89,6 +91,7 @@ int run(const mpi::Communicator& comm, const std::vector<std::string>& args) {
 
 int main(int argc, char** argv) {
   gadfly::mpi::Environment env(&argc, &argv);
+  gadfly::threads::configure_from_environment();
   gadfly::mpi::Communicator comm;
   gadfly::log::set_rank(comm.rank(), comm.size());
   std::vector<std::string> args(argv, argv + argc);

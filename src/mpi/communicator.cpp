@@ -12,7 +12,9 @@ namespace gadfly::mpi {
 Environment::Environment(int* argc, char*** argv) {
   int initialised = 0;
   MPI_Initialized(&initialised);
-  if (!initialised) MPI_Init(argc, argv);
+  // Threads within a rank (base/threads.hpp) never call MPI: the main thread makes every call.
+  int provided = 0;
+  if (!initialised) MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
 }
 
 Environment::~Environment() {
@@ -26,17 +28,31 @@ Communicator::Communicator() {
   MPI_Comm_size(MPI_COMM_WORLD, &size_);
 }
 
-void Communicator::barrier() const { MPI_Barrier(MPI_COMM_WORLD); }
+void Communicator::barrier() const {
+  MPI_Barrier(MPI_COMM_WORLD);
+}
 
 void Communicator::allreduce_impl(void* data, int count, Kind kind, Op op) const {
   MPI_Datatype type = MPI_DOUBLE;
   switch (kind) {
-    case Kind::Double: type = MPI_DOUBLE; break;
-    case Kind::Float: type = MPI_FLOAT; break;
-    case Kind::Int: type = MPI_INT; break;
-    case Kind::Int64: type = MPI_LONG_LONG; break;
-    case Kind::UInt64: type = MPI_UNSIGNED_LONG_LONG; break;
-    case Kind::Char: type = MPI_SIGNED_CHAR; break;
+    case Kind::Double:
+      type = MPI_DOUBLE;
+      break;
+    case Kind::Float:
+      type = MPI_FLOAT;
+      break;
+    case Kind::Int:
+      type = MPI_INT;
+      break;
+    case Kind::Int64:
+      type = MPI_LONG_LONG;
+      break;
+    case Kind::UInt64:
+      type = MPI_UNSIGNED_LONG_LONG;
+      break;
+    case Kind::Char:
+      type = MPI_SIGNED_CHAR;
+      break;
   }
   MPI_Op mop = op == Op::Sum ? MPI_SUM : (op == Op::Min ? MPI_MIN : MPI_MAX);
   MPI_Allreduce(MPI_IN_PLACE, data, count, type, mop, MPI_COMM_WORLD);

@@ -289,6 +289,64 @@ void Octree<Dim>::update_mass(const double* m) {
       nd.com[a] = nd.mass > 0.0 ? nd.com[a] / nd.mass : 0.5 * (nd.lo[a] + nd.hi[a]);
 }
 
+// One walk for the group: the distance from the queries' bounding box to a node's box is a
+// lower bound of every query's distance to it (per axis, nearest images), so a node out of reach
+// of the box (with the largest H, or the node's hmax) is out of reach of each query. Rounding is
+// covered as in walk(): the node boxes carry the rounding margin, and the group box is widened
+// by the same relative amount.
+template <int Dim>
+void Octree<Dim>::collect_group(const Vec3* x, const double* H, std::size_t n, bool symmetric,
+                                Group& g) const {
+  g.leaves.clear();
+  g.periodic = false;
+  if (n == 0 || snodes_.empty()) return;
+  Point lo, hi;
+  lo.fill(HUGE_VAL);
+  hi.fill(-HUGE_VAL);
+  double h_max = 0.0;
+  for (std::size_t t = 0; t < n; ++t) {
+    for (int a = 0; a < Dim; ++a) {
+      lo[a] = std::min(lo[a], x[t][a]);
+      hi[a] = std::max(hi[a], x[t][a]);
+    }
+    h_max = std::max(h_max, H[t]);
+  }
+  Point c, half;
+  for (int a = 0; a < Dim; ++a) {
+    c[a] = 0.5 * (lo[a] + hi[a]);
+    half[a] = 0.5 * (hi[a] - lo[a]) * (1.0 + 1e-12) +
+              1e-12 * (std::fabs(lo[a]) + std::fabs(hi[a])) + std::numeric_limits<double>::min();
+  }
+  // A wrap is needed if the group's reach, the box widened by the largest radius any query
+  // searches with (symmetric: or the root's hmax), touches a periodic image (needs_wrap()).
+  const double reach = symmetric ? std::max(h_max, snodes_[0].hmax) : h_max;
+  if (any_periodic_)
+    for (int a = 0; a < Dim; ++a)
+      if (lo[a] - reach < image_lo_[a] || hi[a] + reach > image_hi_[a]) g.periodic = true;
+  const double H2 = h_max * h_max;
+  const std::int32_t n_nodes = std::int32_t(snodes_.size());
+  for (std::int32_t i = 0; i < n_nodes;) {
+    const SearchNode& nd = snodes_[i];
+    double d2 = 0.0;
+    for (int a = 0; a < Dim; ++a) {
+      const double d = g.periodic ? wrap_.wrap(c[a] - nd.c[a], a) : c[a] - nd.c[a];
+      const double gap = std::fabs(d) - nd.h[a] - half[a];
+      d2 += gap > 0.0 ? gap * gap : 0.0;
+    }
+    const bool out = symmetric ? d2 >= H2 && d2 >= nd.hmax * nd.hmax : d2 >= H2;
+    if (out) {
+      i = nd.next;
+      continue;
+    }
+    if (!nd.leaf) {
+      ++i;
+      continue;
+    }
+    g.leaves.push_back(i);
+    i = nd.next;
+  }
+}
+
 template <int Dim>
 void Octree<Dim>::mark_reordered() {
   std::iota(order_.begin(), order_.end(), std::size_t(0));

@@ -15,6 +15,7 @@
 
 #include "gadfly/mpi/communicator.hpp"
 #include "gadfly/tree/geometry.hpp"
+#include "gadfly/tree/grouped_search.hpp"
 #include "gadfly/tree/octree.hpp"
 
 using gadfly::Vec3;
@@ -308,6 +309,72 @@ TYPED_TEST(TreeTest, ClusteredMatchesBruteForce) {
   for (BoxKind kind :
        {BoxKind::kOpen, BoxKind::kPeriodicCube, BoxKind::kPeriodicSlab, BoxKind::kPeriodicTube})
     run_case<D>(Distribution::kClustered, kind, kPoints, 23 + int(kind));
+}
+
+// Grouped searches (Octree::collect_group, tree::for_each_grouped) give the walk's callbacks
+// exactly: the same j in the same order with bitwise the same dx and r2, for queries in tree
+// order (compact groups) and in random order (groups that break at once), with radii that vary
+// around H_j.
+template <int Dim>
+void check_grouped(Distribution dist, BoxKind kind, unsigned seed) {
+  const Box box = make_box<Dim>(kind);
+  const Cloud c = make_cloud<Dim>(kPoints, dist, box, seed);
+  const std::string what = "Dim=" + std::to_string(Dim) + " dist=" + std::to_string(int(dist)) +
+                           " box=" + std::to_string(int(kind));
+  Octree<Dim> tree(c.x.data(), c.x.size(), box);
+  tree.update_hmax(c.H.data());
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> factor(0.7, 1.4);
+  struct Query {
+    Vec3 pos;
+    double radius;
+  };
+  std::vector<Hit> direct, grouped;
+  auto into = [](std::vector<Hit>& v) {
+    return [&v](std::size_t j, const Vec3& dx, double r2) { v.push_back({j, dx, r2}); };
+  };
+  typename Octree<Dim>::Group group;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<std::size_t> order = tree.order();
+    if (pass == 1) std::shuffle(order.begin(), order.end(), rng);
+    std::vector<Query> q;
+    for (std::size_t i : order)
+      q.push_back({c.x[i], std::min(c.H[i] * factor(rng), tree.max_search_radius())});
+    for (int symmetric = 0; symmetric < 2; ++symmetric) {
+      std::size_t visited = 0, pairs = 0;
+      auto visit = [&](std::size_t t, auto&& search) {
+        ASSERT_EQ(t, visited++) << "queries are visited in order";
+        direct.clear();
+        grouped.clear();
+        if (symmetric)
+          tree.for_each_symmetric(q[t].pos, q[t].radius, into(direct));
+        else
+          tree.for_each_gather(q[t].pos, q[t].radius, into(direct));
+        search(into(grouped));
+        ASSERT_EQ(direct.size(), grouped.size()) << what << " query " << t;
+        for (std::size_t k = 0; k < direct.size(); ++k) {
+          ASSERT_EQ(direct[k].j, grouped[k].j) << what;
+          ASSERT_EQ(direct[k].r2, grouped[k].r2) << what;
+          for (int a = 0; a < 3; ++a) ASSERT_EQ(direct[k].dx[a], grouped[k].dx[a]) << what;
+        }
+        pairs += direct.size();
+      };
+      if (symmetric)
+        gadfly::tree::for_each_grouped<true>(tree, q.data(), q.size(), group, visit);
+      else
+        gadfly::tree::for_each_grouped<false>(tree, q.data(), q.size(), group, visit);
+      ASSERT_EQ(visited, q.size()) << what;
+      EXPECT_GT(pairs, 5 * q.size()) << what;  // real neighbour sets (as run_case)
+    }
+  }
+}
+
+TYPED_TEST(TreeTest, GroupedSearchesMatchTheWalk) {
+  constexpr int D = TypeParam::value;
+  for (Distribution dist : {Distribution::kUniform, Distribution::kClustered})
+    for (BoxKind kind :
+         {BoxKind::kOpen, BoxKind::kPeriodicCube, BoxKind::kPeriodicSlab, BoxKind::kPeriodicTube})
+      check_grouped<D>(dist, kind, 31 + int(kind) + 7 * int(dist));
 }
 
 TYPED_TEST(TreeTest, AllDuplicatesFormOneLeaf) {

@@ -16,6 +16,7 @@
 #include "gadfly/hydro/mfm/gradient_matrix.hpp"
 #include "gadfly/kernels/kernels.hpp"
 #include "gadfly/mpi/import_export.hpp"
+#include "gadfly/tree/grouped_search.hpp"
 #include "gadfly/tree/octree.hpp"
 
 namespace gadfly::hydro {
@@ -78,15 +79,16 @@ struct SumsOf<true> : DensitySums {
 /// sums only SPH reads (mass density, d rho / dH, the Cullen-Dehnen R_i and the SPH signal
 /// speed): MFM takes rho = m omega and its signal speed from the gradient loop. kVelocityGradient
 /// adds the moments of the least-squares velocity gradient.
-template <int Dim, class Kernel, bool kSphSums = true, bool kVelocityGradient = false>
-SumsOf<kVelocityGradient> density_sums(const tree::Octree<Dim>& tree,
-                                       const particles::ParticleStore& p, const DensityQuery& q) {
+/// search(f) calls f(j, dx, r2) for the particles within q.radius (the tree's gather search).
+template <int Dim, class Kernel, bool kSphSums = true, bool kVelocityGradient = false, class Search>
+SumsOf<kVelocityGradient> density_sums(Search&& search, const particles::ParticleStore& p,
+                                       const DensityQuery& q) {
   SumsOf<kVelocityGradient> s;
   const double H = q.radius;
   const double inv_h = 1.0 / H;
   const double norm = Kernel::kNorm * kernels::detail::ipow<Dim>(inv_h);  // C_D / H^D
   const double norm_d = norm * inv_h;                                     // C_D / H^(D+1)
-  tree.for_each_gather(q.pos, H, [&](std::size_t j, const Vec3& dx, double r2) {
+  search([&](std::size_t j, const Vec3& dx, double r2) {
     const double r = std::sqrt(r2);
     const double u = r * inv_h;
     double w, dw;
@@ -250,8 +252,11 @@ DensityStats density_loop(const mpi::Communicator& comm, const Box& box,
         [&](std::size_t i) {
           return DensityQuery{p.pos[i], p.vel_pred[i], p.hsml[i], p.sound_speed[i]};
         },
-        [&](const DensityQuery& q) {
-          return density_sums<Dim, Kernel, kSphSums, kVelocityGradient>(tree, p, q);
+        [&](const DensityQuery* q, std::size_t n, DensitySums* out) {  // on threads: pure
+          tree::for_each_grouped_parallel<false>(
+              tree, q, n, [&](std::size_t t, auto&& search, int) {
+                out[t] = density_sums<Dim, Kernel, kSphSums, kVelocityGradient>(search, p, q[t]);
+              });
         },
         [&](std::size_t i, const DensitySums& r) { sums[slot[i]].add(r); },
         /*symmetric=*/false);

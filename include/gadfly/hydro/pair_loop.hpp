@@ -24,6 +24,7 @@
 #include "gadfly/mpi/import_export.hpp"
 #include "gadfly/particles/particle_store.hpp"
 #include "gadfly/time/timeline.hpp"
+#include "gadfly/tree/grouped_search.hpp"
 #include "gadfly/tree/octree.hpp"
 
 namespace gadfly::hydro {
@@ -93,32 +94,39 @@ inline bool needs_wake_up(const particles::ParticleStore& p, std::size_t j, doub
 
 /// Run a symmetric pair loop over the active gas (collective; mpi::import_export's contract).
 ///  - make(i) -> Query: pack target i; Query has .pos, .radius, .id and .sched (StepSchedule);
-///  - neighbours(query, f): call f(j, dx, r2) for the candidate partners (tree walk or list);
+///  - neighbours(query, search, f): call f(j, dx, r2) for the candidate partners: search(f) runs
+///    the symmetric search of the gas tree (grouped with the nearby queries,
+///    tree/grouped_search.hpp), or the caller replays a list;
 ///  - pair(query, j, j_active, dx, r2, result) -> double: evaluate and apply one pair; returns
 ///    the pair's signal speed for the wake-up test, or a negative value to skip that test;
 ///  - merge(i, result): fold a result into target i.
 template <class Query, class Result, class MakeQuery, class Neighbours, class Pair, class Merge>
-void for_each_active_pair(const mpi::Communicator& comm, const mpi::DomainExtents& extents,
-                          const Box& box, particles::ParticleStore& p,
-                          const std::vector<std::size_t>& active, const SyncPoint& sp,
-                          const WakeUpSettings& wake, MakeQuery make, Neighbours neighbours,
-                          Pair pair, Merge merge) {
+void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, const Box& box,
+                          particles::ParticleStore& p, const std::vector<std::size_t>& active,
+                          const SyncPoint& sp, const WakeUpSettings& wake, MakeQuery make,
+                          Neighbours neighbours, Pair pair, Merge merge) {
+  tree::Octree<kDim>::Group group;  // the leaves of a group of queries (reused)
+  auto one = [&](const Query& a, auto&& search) {
+    Result res;
+    const bool a_active = a.sched.end == sp.now;
+    const int a_bin = time::bin_of_step(a.sched.end_new - sp.now);  // its new step's bin
+    neighbours(a, search, [&](std::size_t j, const Vec3& dx, double r2) {
+      if (p.id[j] == a.id || r2 == 0) return;
+      const bool j_active = p.ti_end[j] == sp.now;
+      // Each pair once: an active pair by its lower ID, a mixed pair by the active side.
+      if (j_active && a_active && p.id[j] < a.id) return;
+      const double vsig = pair(a, j, j_active, dx, r2, res);
+      if (!j_active && vsig >= 0 && needs_wake_up(p, j, vsig, a_bin, sp, wake))
+        p.wake_flag[j] = 1;  // the step is cut short after the loop (pair_schedule.hpp)
+    });
+    return res;
+  };
   mpi::import_export<Query, Result>(
-      comm, extents, box, active, make,
-      [&](const Query& a) {
-        Result res;
-        const bool a_active = a.sched.end == sp.now;
-        const int a_bin = time::bin_of_step(a.sched.end_new - sp.now);  // its new step's bin
-        neighbours(a, [&](std::size_t j, const Vec3& dx, double r2) {
-          if (p.id[j] == a.id || r2 == 0) return;
-          const bool j_active = p.ti_end[j] == sp.now;
-          // Each pair once: an active pair by its lower ID, a mixed pair by the active side.
-          if (j_active && a_active && p.id[j] < a.id) return;
-          const double vsig = pair(a, j, j_active, dx, r2, res);
-          if (!j_active && vsig >= 0 && needs_wake_up(p, j, vsig, a_bin, sp, wake))
-            p.wake_flag[j] = 1;  // the step is cut short after the loop (pair_schedule.hpp)
+      comm, gas.extents, box, active, make,
+      [&](const Query* q, std::size_t n, Result* out) {
+        tree::for_each_grouped<true>(gas.tree, q, n, group, [&](std::size_t t, auto&& search) {
+          out[t] = one(q[t], search);
         });
-        return res;
       },
       merge, /*symmetric=*/true);
 }

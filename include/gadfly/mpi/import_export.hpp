@@ -6,6 +6,9 @@
 ///   make(i)        -> Query     pack target i (Query has .pos (Vec3) and .radius (double))
 ///   eval(query)    -> Result    evaluate a query against the local particles / tree; it may
 ///                               update the local particles it touches (symmetric loops)
+///   or eval(queries, n, results) evaluate n queries in order at once (a batch: a round's local
+///                               queries, then its imported ones), so that nearby queries can
+///                               share one tree walk (tree/grouped_search.hpp)
 ///   merge(i, res)               fold one result into target i
 ///
 /// Contract (what callers may rely on):
@@ -24,6 +27,8 @@
 ///  - Per round, targets are processed in the order given. On each rank eval() runs first for
 ///    the round's local targets, then for the imported queries in source-rank order (and, per
 ///    source, in that rank's target order), so updates of touched particles are deterministic.
+///    A per-query eval() runs right after each make(); a batch eval() after all the round's
+///    make() calls (make() must not read what eval() changes).
 ///  - Work is split into rounds so that this rank's export buffers (queries + results +
 ///    bookkeeping) stay below budget_bytes / n_ranks and therefore every import buffer below
 ///    budget_bytes; a round always takes at least one target. All ranks loop until every rank
@@ -97,6 +102,7 @@ void import_export_routed(const Communicator& comm, const std::vector<std::size_
                           std::size_t budget_bytes = kDefaultImportExportBytes) {
   static_assert(std::is_trivially_copyable_v<Query>, "Query must be trivially copyable");
   static_assert(std::is_trivially_copyable_v<Result>, "Result must be trivially copyable");
+  constexpr bool kBatch = std::is_invocable_v<Evaluate&, const Query*, std::size_t, Result*>;
   const int n_ranks = comm.size();
   // Bytes one exported query costs this rank: the query and result copies plus bookkeeping.
   constexpr std::size_t kExportBytes = sizeof(Query) + sizeof(Result) + 2 * sizeof(std::size_t);
@@ -123,10 +129,14 @@ void import_export_routed(const Communicator& comm, const std::vector<std::size_
       exp_rank.insert(exp_rank.end(), reached.begin(), reached.end());
       used += reached.size() * kExportBytes + sizeof(Query) + sizeof(Result);
       queries.push_back(q);
-      local_results.push_back(eval(q));
+      if constexpr (!kBatch) local_results.push_back(eval(q));
       ++next;
     }
     first_exp.push_back(exp_rank.size());
+    if constexpr (kBatch) {
+      local_results.resize(queries.size());
+      eval(static_cast<const Query*>(queries.data()), queries.size(), local_results.data());
+    }
 
     // 2. Send buffer grouped by destination rank (target order inside a block).
     std::vector<std::size_t> send_counts(n_ranks, 0), send_displs(n_ranks, 0);
@@ -148,8 +158,13 @@ void import_export_routed(const Communicator& comm, const std::vector<std::size_
     std::vector<Query> imported = comm.alltoallv(send, send_counts, recv_counts);
     std::vector<Query>().swap(send);
     std::vector<Result> answers;
-    answers.reserve(imported.size());
-    for (const Query& q : imported) answers.push_back(eval(q));
+    if constexpr (kBatch) {
+      answers.resize(imported.size());
+      eval(static_cast<const Query*>(imported.data()), imported.size(), answers.data());
+    } else {
+      answers.reserve(imported.size());
+      for (const Query& q : imported) answers.push_back(eval(q));
+    }
     std::vector<Query>().swap(imported);
     std::vector<std::size_t> back_counts;
     std::vector<Result> returned = comm.alltoallv(answers, recv_counts, back_counts);

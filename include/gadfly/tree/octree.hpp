@@ -96,6 +96,25 @@ class Octree {
   /// Call f(j, dx, r2) for every j with r < max(H, H_j), H_j from update_hmax(); as gather.
   template <class F>
   void for_each_symmetric(const Vec3& x, double H, F&& f) const;
+  /// The leaves that a group of nearby queries can reach, found by one walk for all of them
+  /// (GADGET-4's grouped tree walk): the queries then skip the upper levels of the tree and test
+  /// only these leaves. Filled by collect_group(); reusable (no allocation once grown).
+  struct Group {
+    std::vector<std::int32_t> leaves;  ///< in pre-order
+    bool periodic = false;             ///< whether a query of the group may need a wrap
+  };
+  /// Fill g with the leaves within reach of any of n queries at centres x[0..n) with radii
+  /// H[0..n): within max(H) of the queries' bounding box, or (symmetric) within max(max(H), hmax
+  /// of the leaf) of it.
+  void collect_group(const Vec3* x, const double* H, std::size_t n, bool symmetric, Group& g) const;
+  /// for_each_gather of a query of a group collected with symmetric false: the same callbacks,
+  /// in the same order, with bitwise the same dx and r2.
+  template <class F>
+  void for_each_gather(const Group& g, const Vec3& x, double H, F&& f) const;
+  /// for_each_symmetric of a query of a group collected with symmetric true: the same callbacks.
+  template <class F>
+  void for_each_symmetric(const Group& g, const Vec3& x, double H, F&& f) const;
+
   /// Number of particles within H of x (gather).
   std::size_t count_gather(const Vec3& x, double H) const {
     std::size_t c = 0;
@@ -159,6 +178,22 @@ class Octree {
   /// The search loop shared by gather (kSymmetric false) and symmetric searches.
   template <bool kPeriodic, bool kSymmetric, class F>
   void walk(const Vec3& x, double H, F& f) const;
+  /// One query over the leaves of a group (walk() restricted to them).
+  template <bool kPeriodic, bool kSymmetric, class F>
+  void walk_leaves(const Group& g, const Vec3& x, double H, F& f) const;
+  /// Whether node nd is out of reach of a query at x with radius H (walk()'s pruning test).
+  template <bool kPeriodic, bool kSymmetric>
+  bool out_of_reach(const SearchNode& nd, const Vec3& x, double H2) const {
+    double d2 = 0.0;
+    for (int a = 0; a < Dim; ++a) {
+      const double g = std::fabs(wrap<kPeriodic>(x[a] - nd.c[a], a)) - nd.h[a];
+      d2 += g > 0.0 ? g * g : 0.0;
+    }
+    return kSymmetric ? d2 >= H2 && d2 >= nd.hmax * nd.hmax : d2 >= H2;
+  }
+  /// The callbacks for the particles of leaf nd inside the query's reach, in tree order.
+  template <bool kPeriodic, bool kSymmetric, class F>
+  void scan_leaf(const SearchNode& nd, const Vec3& x, double H2, F& f) const;
 
   void compute_boxes();
   void check_wrapped(const Point& lo, const Point& hi) const;
@@ -211,17 +246,9 @@ template <bool kPeriodic, bool kSymmetric, class F>
 void Octree<Dim>::walk(const Vec3& x, double H, F& f) const {
   const double H2 = H * H;
   const std::int32_t n_nodes = std::int32_t(snodes_.size());
-  Vec3 dx{0.0, 0.0, 0.0};
-  const Vec3& cdx = dx;
   for (std::int32_t i = 0; i < n_nodes;) {
     const SearchNode& nd = snodes_[i];
-    double d2 = 0.0;
-    for (int a = 0; a < Dim; ++a) {
-      const double g = std::fabs(wrap<kPeriodic>(x[a] - nd.c[a], a)) - nd.h[a];
-      d2 += g > 0.0 ? g * g : 0.0;
-    }
-    const bool out = kSymmetric ? d2 >= H2 && d2 >= nd.hmax * nd.hmax : d2 >= H2;
-    if (out) {
+    if (out_of_reach<kPeriodic, kSymmetric>(nd, x, H2)) {
       i = nd.next;
       continue;
     }
@@ -229,31 +256,85 @@ void Octree<Dim>::walk(const Vec3& x, double H, F& f) const {
       ++i;
       continue;
     }
-    // A leaf in two passes: the squared distances of a chunk of its particles in a branch-free
-    // loop over the coordinate arrays (vectorised), then the callback for those inside, in
-    // tree order; dx is recomputed for those only, with the same operations, so r2 and dx are
-    // bitwise those of a one-pass loop.
-    for (std::uint32_t k0 = nd.begin; k0 < nd.end; k0 += kLeafChunk) {
-      const std::uint32_t m = std::min<std::uint32_t>(kLeafChunk, nd.end - k0);
-      double r2v[kLeafChunk];
-      for (std::uint32_t t = 0; t < m; ++t) {
-        double r2 = 0.0;
-        for (int a = 0; a < Dim; ++a) {
-          const double d = wrap<kPeriodic>(x[a] - coord_[a][k0 + t], a);
-          r2 += d * d;
-        }
-        r2v[t] = r2;
+    scan_leaf<kPeriodic, kSymmetric>(nd, x, H2, f);
+    i = nd.next;
+  }
+}
+
+// A leaf in three passes: the squared distances of a chunk of its particles in a branch-free
+// loop over the coordinate arrays (vectorised), the list of those inside (without branches: a
+// branch per particle, taken at random, costs about what the distances cost), then the
+// callback for them, in tree order; dx is recomputed for those only, with the same operations,
+// so r2 and dx are bitwise those of a one-pass loop.
+template <int Dim>
+template <bool kPeriodic, bool kSymmetric, class F>
+void Octree<Dim>::scan_leaf(const SearchNode& nd, const Vec3& x, double H2, F& f) const {
+  Vec3 dx{0.0, 0.0, 0.0};
+  const Vec3& cdx = dx;
+  for (std::uint32_t k0 = nd.begin; k0 < nd.end; k0 += kLeafChunk) {
+    const std::uint32_t m = std::min<std::uint32_t>(kLeafChunk, nd.end - k0);
+    double r2v[kLeafChunk];
+    for (std::uint32_t t = 0; t < m; ++t) {
+      double r2 = 0.0;
+      for (int a = 0; a < Dim; ++a) {
+        const double d = wrap<kPeriodic>(x[a] - coord_[a][k0 + t], a);
+        r2 += d * d;
       }
-      for (std::uint32_t t = 0; t < m; ++t) {
-        const std::uint32_t k = k0 + t;
-        const double r2 = r2v[t];
-        const bool in = kSymmetric ? r2 < H2 || r2 < h_[k] * h_[k] : r2 < H2;
-        if (!in) continue;
-        for (int a = 0; a < Dim; ++a) dx[a] = wrap<kPeriodic>(x[a] - coord_[a][k], a);
-        f(order_[k], cdx, r2);
+      r2v[t] = r2;
+    }
+    std::uint32_t inside[kLeafChunk];
+    std::uint32_t n_in = 0;
+    for (std::uint32_t t = 0; t < m; ++t) {
+      inside[n_in] = t;
+      const double r2 = r2v[t];
+      if constexpr (kSymmetric) {
+        const double hk = h_[k0 + t];
+        n_in += (r2 < H2) | (r2 < hk * hk);
+      } else {
+        n_in += r2 < H2;
       }
     }
-    i = nd.next;
+    for (std::uint32_t v = 0; v < n_in; ++v) {
+      const std::uint32_t k = k0 + inside[v];
+      for (int a = 0; a < Dim; ++a) dx[a] = wrap<kPeriodic>(x[a] - coord_[a][k], a);
+      f(order_[k], cdx, r2v[inside[v]]);
+    }
+  }
+}
+
+template <int Dim>
+template <class F>
+void Octree<Dim>::for_each_gather(const Group& g, const Vec3& x, double H, F&& f) const {
+  assert(H <= max_radius_ && "search radius exceeds half a periodic box side");
+  if (g.periodic)
+    walk_leaves<true, false>(g, x, H, f);
+  else
+    walk_leaves<false, false>(g, x, H, f);
+}
+
+template <int Dim>
+template <class F>
+void Octree<Dim>::for_each_symmetric(const Group& g, const Vec3& x, double H, F&& f) const {
+  assert(H <= max_radius_ && "search radius exceeds half a periodic box side");
+  assert(has_hmax() && "for_each_symmetric needs update_hmax()");
+  if (g.periodic)
+    walk_leaves<true, true>(g, x, H, f);
+  else
+    walk_leaves<false, true>(g, x, H, f);
+}
+
+// The group's leaves hold every leaf that walk() would scan for this query, in pre-order, and
+// the test and the scan are walk()'s: the callbacks are walk()'s. A group that may wrap while
+// this query does not (g.periodic, needs_wrap false) wraps separations that need no wrap, which
+// leaves them bitwise unchanged, and no image is within reach (as for walk<true> itself).
+template <int Dim>
+template <bool kPeriodic, bool kSymmetric, class F>
+void Octree<Dim>::walk_leaves(const Group& g, const Vec3& x, double H, F& f) const {
+  const double H2 = H * H;
+  for (const std::int32_t i : g.leaves) {
+    const SearchNode& nd = snodes_[i];
+    if (!out_of_reach<kPeriodic, kSymmetric>(nd, x, H2))
+      scan_leaf<kPeriodic, kSymmetric>(nd, x, H2, f);
   }
 }
 

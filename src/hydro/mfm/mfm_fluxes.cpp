@@ -332,16 +332,18 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
   const double eta = s.dual_energy_eta;
 
   for_each_active_pair<MfmSide, FluxResult>(
-      comm, gas.extents, box, p, active, sp, s.wake,
+      comm, gas, box, p, active, sp, s.wake,
       [&](std::size_t i) {
         MfmSide side = side_of(p, i, ex);
         side.rank = me;
         side.slot = have_lists ? slot_of[i] : 0;
         return side;
       },
-      [&](const MfmSide& a, auto&& f) {
-        for_each_listed_or_walk(gas.tree, wrap, lists, have_lists && a.rank == me, a.slot,
-                                p.pos.data(), a.pos, a.radius, f);
+      [&](const MfmSide& a, auto&& search, auto&& f) {
+        if (have_lists && a.rank == me)
+          replay_list(wrap, lists, a.slot, p.pos.data(), a.pos, f);
+        else
+          search(f);
       },
       [&](const MfmSide& a, std::size_t j, bool j_active, const Vec3& dx, double r2,
           FluxResult& res) {

@@ -7,12 +7,14 @@
 #include <cmath>
 
 #include "gadfly/base/error.hpp"
+#include "gadfly/base/threads.hpp"
+#include "gadfly/hydro/eos.hpp"
 #include "gadfly/hydro/mfm/gradient_matrix.hpp"
 #include "gadfly/hydro/mfm/mfm_config.hpp"
-#include "gadfly/hydro/eos.hpp"
 #include "gadfly/hydro/mfm/mfm_scheme.hpp"
 #include "gadfly/hydro/mfm/neighbour_lists.hpp"
 #include "gadfly/mpi/import_export.hpp"
+#include "gadfly/tree/grouped_search.hpp"
 #include "gadfly/tree/octree.hpp"
 
 namespace gadfly::hydro::mfm {
@@ -117,6 +119,47 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
   const int me = comm.rank();
   const tree::PeriodicWrap wrap(box);
   std::uint32_t next_slot = 0;  // local queries are evaluated in target order (import_export)
+  // One query's sums; search(f) runs its symmetric search (grouped); a local query's neighbours
+  // are appended to *list.
+  auto gradient_sums = [&](const GradientQuery& q, auto&& search,
+                           std::vector<std::uint32_t>* list) {
+    GradientSums s;
+    const double H = q.radius;
+    const double norm = Kernel::kNorm / std::pow(H, D);
+    search([&](std::size_t j, const Vec3& dx, double r2) {
+      if (p.id[j] == q.id || r2 == 0) return;
+      if (list) list->push_back(static_cast<std::uint32_t>(j));
+      const double r = std::sqrt(r2);
+      ++s.pairs;
+      const Vec3 xji{-dx[0], -dx[1], -dx[2]};
+      double dphi[kFields];
+      for (int f = 0; f < kFields; ++f) {
+        dphi[f] = field(p, j, f) - field(q, f);
+        s.dmax[f] = std::max(s.dmax[f], dphi[f]);
+        s.dmin[f] = std::min(s.dmin[f], dphi[f]);
+      }
+      s.rmax = std::max(s.rmax, r);
+      const Vec3& vj = p.vel_pred[j];
+      const double xv =
+          dx[0] * (q.vel[0] - vj[0]) + dx[1] * (q.vel[1] - vj[1]) + dx[2] * (q.vel[2] - vj[2]);
+      // MFM pair signal speed c_i + c_j - min(0, v_ij . x_ij / r) (numerics.md 4.10).
+      s.vsig = std::max(s.vsig, q.c + p.sound_speed[j] - std::min(0.0, xv / r));
+      s.min_bin = std::min<double>(s.min_bin, p.time_bin[j]);
+      if (r >= H) return;
+      double w, dw;
+      Kernel::eval(r / H, w, dw);
+      const double W = norm * w;
+      add_outer<D>(s.E, xji, W);
+      for (int k = 0; k < D; ++k) s.S[k] += W * dx[k];
+      for (int f = 0; f < kFields; ++f)
+        for (int k = 0; k < D; ++k) s.g[f][k] += dphi[f] * xji[k] * W;
+    });
+    return s;
+  };
+  // Threads: each fills its own list buffer (a contiguous block of queries), and the buffers are
+  // joined in thread order, i.e. query order; the lists do not depend on the thread count.
+  std::vector<std::vector<std::uint32_t>> thread_lists(std::size_t(threads::count()));
+  std::vector<std::uint32_t> list_length;  // per query of a local batch
   mpi::import_export<GradientQuery, GradientSums>(
       comm, extents, box, active,
       [&](std::size_t i) {
@@ -130,44 +173,32 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
                              me,
                              static_cast<std::uint32_t>(slot[i])};
       },
-      [&](const GradientQuery& q) {
-        GradientSums s;
-        const double H = q.radius;
-        const double norm = Kernel::kNorm / std::pow(H, D);
-        const bool local = q.rank == me;
+      [&](const GradientQuery* qs, std::size_t n, GradientSums* out) {
+        const bool local = n > 0 && qs[0].rank == me;  // a batch is all local or all imported
         if (local) {
-          if (q.slot != next_slot) GADFLY_FATAL("MFM gradient loop: local queries out of order");
-          lists.begin[next_slot++] = static_cast<std::uint32_t>(lists.index.size());
+          for (auto& buffer : thread_lists) buffer.clear();
+          list_length.assign(n, 0);
         }
-        tree.for_each_symmetric(q.pos, H, [&](std::size_t j, const Vec3& dx, double r2) {
-          if (p.id[j] == q.id || r2 == 0) return;
-          if (local) lists.index.push_back(static_cast<std::uint32_t>(j));
-          const double r = std::sqrt(r2);
-          ++s.pairs;
-          const Vec3 xji{-dx[0], -dx[1], -dx[2]};
-          double dphi[kFields];
-          for (int f = 0; f < kFields; ++f) {
-            dphi[f] = field(p, j, f) - field(q, f);
-            s.dmax[f] = std::max(s.dmax[f], dphi[f]);
-            s.dmin[f] = std::min(s.dmin[f], dphi[f]);
-          }
-          s.rmax = std::max(s.rmax, r);
-          const Vec3& vj = p.vel_pred[j];
-          const double xv =
-              dx[0] * (q.vel[0] - vj[0]) + dx[1] * (q.vel[1] - vj[1]) + dx[2] * (q.vel[2] - vj[2]);
-          // MFM pair signal speed c_i + c_j - min(0, v_ij . x_ij / r) (numerics.md 4.10).
-          s.vsig = std::max(s.vsig, q.c + p.sound_speed[j] - std::min(0.0, xv / r));
-          s.min_bin = std::min<double>(s.min_bin, p.time_bin[j]);
-          if (r >= H) return;
-          double w, dw;
-          Kernel::eval(r / H, w, dw);
-          const double W = norm * w;
-          add_outer<D>(s.E, xji, W);
-          for (int k = 0; k < D; ++k) s.S[k] += W * dx[k];
-          for (int f = 0; f < kFields; ++f)
-            for (int k = 0; k < D; ++k) s.g[f][k] += dphi[f] * xji[k] * W;
-        });
-        return s;
+        tree::for_each_grouped_parallel<true>(
+            tree, qs, n, [&](std::size_t t, auto&& search, int thread) {
+              std::vector<std::uint32_t>* list = local ? &thread_lists[thread] : nullptr;
+              const std::size_t before = local ? list->size() : 0;
+              out[t] = gradient_sums(qs[t], search, list);
+              if (local) list_length[t] = static_cast<std::uint32_t>(list->size() - before);
+            });
+        if (!local) return;
+        const std::size_t first = lists.index.size();
+        for (std::size_t t = 0; t < n; ++t) {
+          if (qs[t].slot != next_slot)
+            GADFLY_FATAL("MFM gradient loop: local queries out of order");
+          lists.begin[next_slot++] = static_cast<std::uint32_t>(lists.index.size());
+          lists.index.resize(lists.index.size() + list_length[t]);  // filled just below
+        }
+        std::size_t at = first;
+        for (const auto& buffer : thread_lists) {
+          std::copy(buffer.begin(), buffer.end(), lists.index.begin() + std::ptrdiff_t(at));
+          at += buffer.size();
+        }
       },
       [&](std::size_t i, const GradientSums& r) { sums[slot[i]].add(r); },
       /*symmetric=*/true);

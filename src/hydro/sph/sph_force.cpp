@@ -210,8 +210,8 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
     if constexpr (kReconstruct) sides[j].grad_v = p.grad_vel[j];
   }
   for_each_active_pair<SideT, ForceResult>(
-      comm, gas.extents, box, p, active, sp, s.wake, [&](std::size_t i) { return sides[i]; },
-      [&](const SideT& a, auto&& f) { gas.tree.for_each_symmetric(a.pos, a.radius, f); },
+      comm, gas, box, p, active, sp, s.wake, [&](std::size_t i) { return sides[i]; },
+      [&](const SideT&, auto&& search, auto&& f) { search(f); },
       [&](const SideT& a, std::size_t j, bool j_active, const Vec3& dx, double r2,
           ForceResult& res) {
         const SideT& b = sides[j];

@@ -31,17 +31,11 @@ struct NeighbourLists {
   }
 };
 
-/// Call f(j, dx, r2) for the pairs of a query: from the list of target `slot` when use_list
-/// (dx = x - x_j to the nearest image of the run's box (wrap), components >= D zero, as the walk
-/// computes it), else by the symmetric walk of the tree.
-template <int D, class F>
-void for_each_listed_or_walk(const tree::Octree<D>& tree, const tree::PeriodicWrap& wrap,
-                             const NeighbourLists& lists, bool use_list, std::uint32_t slot,
-                             const Vec3* pos, const Vec3& x, double H, F&& f) {
-  if (!use_list) {
-    tree.for_each_symmetric(x, H, f);
-    return;
-  }
+/// Call f(j, dx, r2) for the listed pairs of target `slot` (dx = x - x_j to the nearest image
+/// of the run's box, components >= D zero, as the walk computes it).
+template <int D = kDim, class F>
+void replay_list(const tree::PeriodicWrap& wrap, const NeighbourLists& lists, std::uint32_t slot,
+                 const Vec3* pos, const Vec3& x, F&& f) {
   Vec3 dx{0.0, 0.0, 0.0};
   const std::uint32_t end = lists.begin[slot + 1];
   for (std::uint32_t k = lists.begin[slot]; k < end; ++k) {
@@ -53,6 +47,19 @@ void for_each_listed_or_walk(const tree::Octree<D>& tree, const tree::PeriodicWr
     }
     f(j, static_cast<const Vec3&>(dx), r2);
   }
+}
+
+/// Call f(j, dx, r2) for the pairs of a query: from the list of target `slot` when use_list
+/// (dx = x - x_j to the nearest image of the run's box (wrap), components >= D zero, as the walk
+/// computes it), else by the symmetric walk of the tree.
+template <int D, class F>
+void for_each_listed_or_walk(const tree::Octree<D>& tree, const tree::PeriodicWrap& wrap,
+                             const NeighbourLists& lists, bool use_list, std::uint32_t slot,
+                             const Vec3* pos, const Vec3& x, double H, F&& f) {
+  if (use_list)
+    replay_list<D>(wrap, lists, slot, pos, x, f);
+  else
+    tree.for_each_symmetric(x, H, f);
 }
 
 }  // namespace gadfly::hydro::mfm

@@ -1,0 +1,18 @@
+/// @file threads.hpp  Threads within a rank (OpenMP): how many, which one, and the default.
+///
+/// A run uses OMP_NUM_THREADS threads per rank when that variable is set and one otherwise, so
+/// that `mpirun -np N gadfly` (one rank per core) never oversubscribes the cores. Loops that
+/// run on threads give results independent of the thread count (docs/architecture.md,
+/// "Threads"). A build without OpenMP (GADFLY_OPENMP=OFF) has one thread.
+#pragma once
+
+namespace gadfly::threads {
+
+/// Apply the default: one thread per rank unless OMP_NUM_THREADS is set. Call once at startup.
+void configure_from_environment();
+/// Number of threads a parallel loop uses.
+int count();
+/// This thread's number in the current parallel region, 0 outside one.
+int id();
+
+}  // namespace gadfly::threads

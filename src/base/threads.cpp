@@ -1,0 +1,35 @@
+/// @file threads.cpp  OpenMP queries, or one thread in a build without OpenMP.
+#include "gadfly/base/threads.hpp"
+
+#include <cstdlib>
+
+#ifdef _OPENMP  // the only OpenMP-conditional code: a build without OpenMP has no omp.h
+#include <omp.h>
+#endif
+
+namespace gadfly::threads {
+
+void configure_from_environment() {
+#ifdef _OPENMP
+  const char* env = std::getenv("OMP_NUM_THREADS");
+  if (env == nullptr || *env == '\0') omp_set_num_threads(1);
+#endif
+}
+
+int count() {
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+int id() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+
+}  // namespace gadfly::threads
