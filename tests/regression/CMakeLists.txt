@@ -348,6 +348,16 @@ foreach(case floor activefrac)
                     EXE ${GADFLY_RUNCONTROL_MFM1D} ARGS --case ${case})
 endforeach()
 
+# Threads within a rank (issue 14), tests/regression/threads.py: OMP_NUM_THREADS 2 and 3 give
+# the one-thread run's snapshots and logs bit for bit (MFM Sedov with wake-ups, SPH Evrard with
+# self-gravity, 1 and 2 ranks; ~10 s each).
+foreach(np 1 2)
+  gadfly_regression(NAME regression.threads.sedov_mfm.np${np} SCRIPT threads.py NP 2
+                    EXE ${CMAKE_SOURCE_DIR}/build/mfm/gadfly ARGS --setup sedov_mfm --np ${np})
+  gadfly_regression(NAME regression.threads.evrard_sph.np${np} SCRIPT threads.py NP 2
+                    ARGS --setup evrard_sph --np ${np})
+endforeach()
+
 # Restart files (issue 13), tests/regression/restart.py: bitwise continuation from a stop file
 # and from a restart file, on 1 and 2 ranks, for an MFM Sedov blast with wake-ups, an SPH Evrard
 # collapse on a kept gravity tree and the comoving 2 x 16^3 TreePM box (~4, 4 and 50 s);

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "gadfly/base/box.hpp"
+#include "gadfly/base/threads.hpp"
 #include "gadfly/base/types.hpp"
 #include "gadfly/mpi/communicator.hpp"
 #include "gadfly/mpi/import_export.hpp"
@@ -92,22 +93,43 @@ inline bool needs_wake_up(const particles::ParticleStore& p, std::size_t j, doub
          (vsig > s.wake_factor * p.vsig_max[j] || p.time_bin[j] > a_bin + s.max_bin_delta);
 }
 
-/// Run a symmetric pair loop over the active gas (collective; mpi::import_export's contract).
+/// Queries of one wave of a threaded pair loop: the partners' shares of a wave are kept until it
+/// ends (about 2 kB per query with 16 pairs), then applied.
+inline constexpr std::size_t kPairWave = 4096;
+
+/// Run a symmetric pair loop over the active gas (collective; mpi::import_export's contract), on
+/// the rank's threads:
 ///  - make(i) -> Query: pack target i; Query has .pos, .radius, .id and .sched (StepSchedule);
 ///  - neighbours(query, search, f): call f(j, dx, r2) for the candidate partners: search(f) runs
 ///    the symmetric search of the gas tree (grouped with the nearby queries,
 ///    tree/grouped_search.hpp), or the caller replays a list;
-///  - pair(query, j, j_active, dx, r2, result) -> double: evaluate and apply one pair; returns
-///    the pair's signal speed for the wake-up test, or a negative value to skip that test;
+///  - pair(query, j, j_active, dx, r2, result, share, thread) -> double: evaluate one pair, add
+///    the query's part to result and the partner's to share (a Partner, value-initialised);
+///    returns the pair's signal speed for the wake-up test, or a negative value for a pair that
+///    gives the partner nothing (no share, no wake-up test); thread: the calling thread's number
+///    (0 .. threads::count() - 1), for per-thread counters;
+///  - apply(j, share): add a partner's share to local particle j;
 ///  - merge(i, result): fold a result into target i.
-template <class Query, class Result, class MakeQuery, class Neighbours, class Pair, class Merge>
+/// pair() may run on several threads at once: it writes only result, share and its thread's
+/// data, and reads nothing that apply() or merge() change. The queries are evaluated in waves of
+/// kPairWave; at the end of a wave its shares are applied on one thread in query order (pair
+/// order within a query), so every particle's sums are those of a serial loop whatever the number
+/// of threads.
+template <class Query, class Result, class Partner, class MakeQuery, class Neighbours, class Pair,
+          class Apply, class Merge>
 void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, const Box& box,
                           particles::ParticleStore& p, const std::vector<std::size_t>& active,
                           const SyncPoint& sp, const WakeUpSettings& wake, MakeQuery make,
-                          Neighbours neighbours, Pair pair, Merge merge) {
-  tree::Octree<kDim>::Group group;  // the leaves of a group of queries (reused)
-  auto one = [&](const Query& a, auto&& search) {
+                          Neighbours neighbours, Pair pair, Apply apply, Merge merge) {
+  struct Share {
+    std::size_t j;
+    Partner share;
+    bool wake;  // inactive j to be woken (the step is cut short after the loop)
+  };
+  std::vector<std::vector<Share>> shares(std::size_t(threads::count()));
+  auto one = [&](const Query& a, auto&& search, int thread) {
     Result res;
+    std::vector<Share>& out = shares[std::size_t(thread)];
     const bool a_active = a.sched.end == sp.now;
     const int a_bin = time::bin_of_step(a.sched.end_new - sp.now);  // its new step's bin
     neighbours(a, search, [&](std::size_t j, const Vec3& dx, double r2) {
@@ -115,18 +137,32 @@ void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, con
       const bool j_active = p.ti_end[j] == sp.now;
       // Each pair once: an active pair by its lower ID, a mixed pair by the active side.
       if (j_active && a_active && p.id[j] < a.id) return;
-      const double vsig = pair(a, j, j_active, dx, r2, res);
-      if (!j_active && vsig >= 0 && needs_wake_up(p, j, vsig, a_bin, sp, wake))
-        p.wake_flag[j] = 1;  // the step is cut short after the loop (pair_schedule.hpp)
+      Partner share{};
+      const double vsig = pair(a, j, j_active, dx, r2, res, share, thread);
+      if (vsig < 0) return;
+      out.push_back({j, share, !j_active && needs_wake_up(p, j, vsig, a_bin, sp, wake)});
     });
     return res;
   };
   mpi::import_export<Query, Result>(
       comm, gas.extents, box, active, make,
-      [&](const Query* q, std::size_t n, Result* out) {
-        tree::for_each_grouped<true>(gas.tree, q, n, group, [&](std::size_t t, auto&& search) {
-          out[t] = one(q[t], search);
-        });
+      [&](const Query* q, std::size_t n, Result* results) {
+        const std::vector<std::size_t> starts = tree::group_starts<kDim>(q, n);
+        const std::size_t n_groups = starts.size() - 1;
+        for (std::size_t g0 = 0, g1 = 0; g0 < n_groups; g0 = g1) {
+          while (g1 < n_groups && starts[g1] - starts[g0] < kPairWave) ++g1;
+          tree::visit_groups_parallel<true>(gas.tree, q, starts, g0, g1,
+                                            [&](std::size_t t, auto&& search, int thread) {
+                                              results[t] = one(q[t], search, thread);
+                                            });
+          for (std::vector<Share>& list : shares) {  // thread order: query order
+            for (const Share& s : list) {
+              apply(s.j, s.share);
+              if (s.wake) p.wake_flag[s.j] = 1;  // pair_schedule.hpp
+            }
+            list.clear();
+          }
+        }
       },
       merge, /*symmetric=*/true);
 }

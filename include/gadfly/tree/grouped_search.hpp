@@ -87,17 +87,23 @@ void for_each_grouped(const Octree<Dim>& tree, const Query* q, std::size_t n,
   }
 }
 
-/// for_each_grouped on the rank's threads: visit(t, search, thread) with the groups shared out
-/// in contiguous blocks in thread order (thread k's queries all come before thread k + 1's), so
-/// per-thread buffers concatenated in thread order are in query order. visit() may run
-/// concurrently for different t: it writes only what belongs to query t (or to its thread).
-template <bool kSymmetric, int Dim, class Query, class Visit>
-void for_each_grouped_parallel(const Octree<Dim>& tree, const Query* q, std::size_t n,
-                               Visit&& visit) {
-  std::vector<std::size_t> starts;  // group boundaries, found in order
+/// The first query of each group of q[0..n) (as for_each_grouped forms them), then n.
+template <int Dim, class Query>
+std::vector<std::size_t> group_starts(const Query* q, std::size_t n) {
+  std::vector<std::size_t> starts;
   for (std::size_t t0 = 0; t0 < n; t0 = detail::group_end<Dim>(q, n, t0)) starts.push_back(t0);
   starts.push_back(n);
-  const std::ptrdiff_t n_groups = std::ptrdiff_t(starts.size()) - 1;
+  return starts;
+}
+
+/// Visit the groups [g_begin, g_end) of starts (group_starts) on the rank's threads, one
+/// contiguous block of groups per thread in thread order: visit(t, search, thread) as in
+/// for_each_grouped_parallel.
+template <bool kSymmetric, int Dim, class Query, class Visit>
+void visit_groups_parallel(const Octree<Dim>& tree, const Query* q,
+                           const std::vector<std::size_t>& starts, std::size_t g_begin,
+                           std::size_t g_end, Visit&& visit) {
+  const std::ptrdiff_t b = std::ptrdiff_t(g_begin), e = std::ptrdiff_t(g_end);
 #pragma omp parallel
   {
     typename Octree<Dim>::Group group;
@@ -105,9 +111,20 @@ void for_each_grouped_parallel(const Octree<Dim>& tree, const Query* q, std::siz
     auto visit_here = [&](std::size_t t, auto&& search) { visit(t, search, thread); };
     // schedule(static): one contiguous block of groups per thread, in thread order.
 #pragma omp for schedule(static)
-    for (std::ptrdiff_t g = 0; g < n_groups; ++g)
+    for (std::ptrdiff_t g = b; g < e; ++g)
       detail::visit_group<kSymmetric>(tree, q, starts[g], starts[g + 1], group, visit_here);
   }
+}
+
+/// for_each_grouped on the rank's threads: visit(t, search, thread) with the groups shared out
+/// in contiguous blocks in thread order (thread k's queries all come before thread k + 1's), so
+/// per-thread buffers concatenated in thread order are in query order. visit() may run
+/// concurrently for different t: it writes only what belongs to query t (or to its thread).
+template <bool kSymmetric, int Dim, class Query, class Visit>
+void for_each_grouped_parallel(const Octree<Dim>& tree, const Query* q, std::size_t n,
+                               Visit&& visit) {
+  const std::vector<std::size_t> starts = group_starts<Dim>(q, n);
+  visit_groups_parallel<kSymmetric>(tree, q, starts, 0, starts.size() - 1, visit);
 }
 
 }  // namespace gadfly::tree

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "gadfly/base/error.hpp"
+#include "gadfly/base/threads.hpp"
 #include "gadfly/hydro/mfm/mfm_config.hpp"
 #include "gadfly/hydro/mfm/mfm_scheme.hpp"
 #include "gadfly/hydro/pair_loop.hpp"
@@ -55,6 +56,15 @@ MfmSide side_of(const particles::ParticleStore& p, std::size_t i, const Expansio
   s.sched = time::schedule_of(p, i);
   return s;
 }
+
+// What a pair gives its partner j, applied after the pair's wave (for_each_active_pair).
+struct PartnerShare {
+  Vec3 dp{0, 0, 0}, dp_prepaid{0, 0, 0};  // added to j's exchange
+  Vec3 acc{0, 0, 0};                      // subtracted from j's acc_hydro (active j)
+  double dE = 0, dE_prepaid = 0;          // subtracted from j's exchange
+  double dthermal = 0, vsig = 0;          // active j: its rate of u and signal speed
+  bool active = false;
+};
 
 // Everything paid to one query particle by the pairs found on one rank.
 struct FluxResult {
@@ -328,10 +338,13 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
   const double half_tick = 0.5 * sp.tick;
   std::vector<Exchange> exchange(n_gas);  // net (dp, dE) of each local particle
   MfmCounters local;
-  std::vector<FailedPair> failures;
+  // Per thread (pair() runs on threads): the pair counters, summed after the loop, and the
+  // failed pairs, sorted after it by their IDs (the same list for any number of threads).
+  std::vector<PairCounters> thread_counters(std::size_t(threads::count()));
+  std::vector<std::vector<FailedPair>> thread_failures(thread_counters.size());
   const double eta = s.dual_energy_eta;
 
-  for_each_active_pair<MfmSide, FluxResult>(
+  for_each_active_pair<MfmSide, FluxResult, PartnerShare>(
       comm, gas, box, p, active, sp, s.wake,
       [&](std::size_t i) {
         MfmSide side = side_of(p, i, ex);
@@ -346,54 +359,64 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
           search(f);
       },
       [&](const MfmSide& a, std::size_t j, bool j_active, const Vec3& dx, double r2,
-          FluxResult& res) {
+          FluxResult& res, PartnerShare& share, int thread) {
         const MfmSide b = side_of(p, j, ex);  // gathered from the columns, no per-step table
         const double r = std::sqrt(r2);
-        PairFlux f = pair_flux<D, Kernel, BuildSolver, BuildFaceLimiter>(a, b, dx, r, pair_settings,
-                                                                         local.pair);
+        PairFlux f = pair_flux<D, Kernel, BuildSolver, BuildFaceLimiter>(
+            a, b, dx, r, pair_settings, thread_counters[std::size_t(thread)]);
         ++res.pairs;
         res.vsig = std::max(res.vsig, f.vsig);
         if (f.failed) {
           ++res.failed;
-          failures.push_back({a.id, p.id[j], a.pos, a.rho, a.P, b.rho, b.P});
+          thread_failures[std::size_t(thread)].push_back(
+              {a.id, p.id[j], a.pos, a.rho, a.P, b.rho, b.P});
           return -1.0;  // no exchange, no wake-up test
         }
         for (int d = 0; d < 3; ++d) f.dp_dt[d] *= a2;  // physical rates through a^2 A_c
         f.dE_dt *= a2;
         const time::PairWeight w = time::pair_weight(a.sched, b.sched, now);
         const double wt = w.weight2 * half_tick, wp = w.prepaid2 * half_tick;
-        Vec3 dp_j, pre_j;
         for (int d = 0; d < 3; ++d) {
           res.dp[d] += f.dp_dt[d] * wt;
           res.dp_prepaid[d] += f.dp_dt[d] * wp;
           res.dp_dt[d] += f.dp_dt[d];
-          dp_j[d] = -f.dp_dt[d] * wt;
-          pre_j[d] = -f.dp_dt[d] * wp;
+          share.dp[d] = -f.dp_dt[d] * wt;
+          share.dp_prepaid[d] = -f.dp_dt[d] * wp;
         }
         res.dE += f.dE_dt * wt;
         res.dE_prepaid += f.dE_dt * wp;
         res.dE_dt += f.dE_dt;
-        // The partner (local here, whatever rank the query came from) gets the opposite,
-        // collected and applied once after the loop (order-independent; the dual-energy
-        // switch and the u floor then see the net exchange of the sync point).
-        Exchange& e = exchange[j];
-        for (int d = 0; d < 3; ++d) {
-          e.dp[d] += dp_j[d];
-          e.dp_prepaid[d] += pre_j[d];
-        }
-        e.dE -= f.dE_dt * wt;
-        e.dE_prepaid -= f.dE_dt * wp;
-        const double mj = p.mass[j];
+        // The partner (local here, whatever rank the query came from) gets the opposite, in its
+        // exchange, applied once after the loop (the dual-energy switch and the u floor then see
+        // the net exchange of the sync point).
+        share.dE = f.dE_dt * wt;
+        share.dE_prepaid = f.dE_dt * wp;
+        share.active = j_active;
         if (j_active) {  // rates for the prediction are kept for active particles only
+          const double mj = p.mass[j];
           double vdp = 0;
           for (int d = 0; d < 3; ++d) {
-            p.acc_hydro[j][d] -= f.dp_dt[d] / mj * sf;
+            share.acc[d] = f.dp_dt[d] / mj * sf;
             vdp -= b.vel[d] * f.dp_dt[d];
           }
-          p.dthermal_dt[j] += (-f.dE_dt - vdp) / mj;
-          p.vsig_max[j] = std::max(p.vsig_max[j], f.vsig);
+          share.dthermal = (-f.dE_dt - vdp) / mj;
+          share.vsig = f.vsig;
         }
         return f.vsig;
+      },
+      [&](std::size_t j, const PartnerShare& share) {
+        Exchange& e = exchange[j];
+        for (int d = 0; d < 3; ++d) {
+          e.dp[d] += share.dp[d];
+          e.dp_prepaid[d] += share.dp_prepaid[d];
+        }
+        e.dE -= share.dE;
+        e.dE_prepaid -= share.dE_prepaid;
+        if (share.active) {
+          for (int d = 0; d < 3; ++d) p.acc_hydro[j][d] -= share.acc[d];
+          p.dthermal_dt[j] += share.dthermal;
+          p.vsig_max[j] = std::max(p.vsig_max[j], share.vsig);
+        }
       },
       [&](std::size_t i, const FluxResult& r) {
         const double m = p.mass[i];
@@ -411,6 +434,13 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
         p.vsig_max[i] = std::max(p.vsig_max[i], r.vsig);
         stats.pairs += r.pairs;
       });
+  for (const PairCounters& c : thread_counters) local.pair.merge(c);
+  std::vector<FailedPair> failures;
+  for (const auto& list : thread_failures)
+    failures.insert(failures.end(), list.begin(), list.end());
+  std::sort(failures.begin(), failures.end(), [](const FailedPair& x, const FailedPair& y) {
+    return x.id_i < y.id_i || (x.id_i == y.id_i && x.id_j < y.id_j);
+  });
 
   double hubble_energy = 0;  // what the Hubble cooling takes (not an error of the exchange)
   if (ex.hubble != 0) {

@@ -182,6 +182,13 @@ struct ForceResult {
   }
 };
 
+// What a pair gives its partner j, applied after the pair's wave (for_each_active_pair).
+struct PartnerShare {
+  Vec3 dv{0, 0, 0}, dv_prepaid{0, 0, 0}, acc{0, 0, 0};  // subtracted from j's
+  double dA = 0, dA_prepaid = 0, dAdt = 0, vsig = 0;
+  bool active = false;  // j active: its rate estimates take acc, dAdt and vsig
+};
+
 template <int kSwitch, bool kConduction, bool kReconstruct>
 ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::ParticleStore& p,
                       const std::vector<std::size_t>& active, const SphSettings& s,
@@ -209,11 +216,11 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
     static_cast<Side&>(sides[j]) = side_of(p, j, s.gamma, sp.cosmo.inv_a3());
     if constexpr (kReconstruct) sides[j].grad_v = p.grad_vel[j];
   }
-  for_each_active_pair<SideT, ForceResult>(
+  for_each_active_pair<SideT, ForceResult, PartnerShare>(
       comm, gas, box, p, active, sp, s.wake, [&](std::size_t i) { return sides[i]; },
       [&](const SideT&, auto&& search, auto&& f) { search(f); },
-      [&](const SideT& a, std::size_t j, bool j_active, const Vec3& dx, double r2,
-          ForceResult& res) {
+      [&](const SideT& a, std::size_t j, bool j_active, const Vec3& dx, double r2, ForceResult& res,
+          PartnerShare& share, int) {
         const SideT& b = sides[j];
         const double r = std::sqrt(r2);
         const PairRates pr = pair_rates<kSwitch, kConduction>(a, b, dx, r, s, frame);
@@ -224,22 +231,36 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
           res.dv[d] += pr.acc_i[d] * wt;
           res.dv_prepaid[d] += pr.acc_i[d] * wp;
           res.acc[d] += pr.acc_i[d];
-          p.vel[j][d] -= pr.acc_i[d] * mratio * wt;
-          p.prepaid_vel[j][d] -= pr.acc_i[d] * mratio * wp;
+          share.dv[d] = pr.acc_i[d] * mratio * wt;
+          share.dv_prepaid[d] = pr.acc_i[d] * mratio * wp;
         }
         res.dA += pr.dA_i * wt;
         res.dA_prepaid += pr.dA_i * wp;
         res.dAdt += pr.dA_i;
         res.vsig = std::max(res.vsig, pr.vsig);
         ++res.pairs;
-        p.thermal[j] += pr.dA_j * wt;
-        p.prepaid_thermal[j] += pr.dA_j * wp;
+        share.dA = pr.dA_j * wt;
+        share.dA_prepaid = pr.dA_j * wp;
+        share.active = j_active;
         if (j_active) {  // estimates for the prediction are kept for active particles only
-          for (int d = 0; d < 3; ++d) p.acc_hydro[j][d] -= pr.acc_i[d] * mratio;
-          p.dthermal_dt[j] += pr.dA_j;
-          p.vsig_max[j] = std::max(p.vsig_max[j], pr.vsig);
+          for (int d = 0; d < 3; ++d) share.acc[d] = pr.acc_i[d] * mratio;
+          share.dAdt = pr.dA_j;
+          share.vsig = pr.vsig;
         }
         return pr.vsig;
+      },
+      [&](std::size_t j, const PartnerShare& share) {
+        for (int d = 0; d < 3; ++d) {
+          p.vel[j][d] -= share.dv[d];
+          p.prepaid_vel[j][d] -= share.dv_prepaid[d];
+        }
+        p.thermal[j] += share.dA;
+        p.prepaid_thermal[j] += share.dA_prepaid;
+        if (share.active) {
+          for (int d = 0; d < 3; ++d) p.acc_hydro[j][d] -= share.acc[d];
+          p.dthermal_dt[j] += share.dAdt;
+          p.vsig_max[j] = std::max(p.vsig_max[j], share.vsig);
+        }
       },
       [&](std::size_t i, const ForceResult& r) {
         for (int d = 0; d < 3; ++d) {
