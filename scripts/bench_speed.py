@@ -1,23 +1,24 @@
 #!/usr/bin/env python3
 """Speed benchmark: cost per particle update by phase, memory and accuracy, side by side.
 
-Runs one or more gadfly executables on the same 3D Sod tube (ics/make_ics.py sod) for every
-combination of ranks and threads (OMP_NUM_THREADS), and prints one table row per run:
+Runs one or more gadfly executables on the same 3D Sod tube (ics/make_ics.py sod) for each
+layout of ranks and threads (OMP_NUM_THREADS), and prints one table row per run:
 
 * wall: seconds from mpirun to exit;  steps; updates = sum of the active counts of the
   progress lines;
-* us/upd/core: wall * ranks * threads / updates, in microseconds (everything included);
+* us/upd/core: wall * cores / updates in microseconds, cores = ranks * threads (all included);
 * per phase (domain, treebuild, density, hydro, gravity, the rest): seconds of rank 0's
   cpu.txt * ranks * threads / updates;
 * B/part: peak resident memory per particle (the run's MEMORY line, largest rank);
 * L1(rho): the final snapshot against the exact solution (scripts/check_sod.py).
 
-With ``--baseline EXE`` the baseline runs first for every combination and a ratio column gives
-baseline us / this us, so a speed claim is a ratio measured in one run on one machine. This is a
+With ``--baseline EXE`` the baseline runs first, on as many ranks as the layout has cores (one
+thread each: today's MPI-only layout), and a ratio column gives baseline us / this us, so a speed
+claim is a ratio measured in one run on one machine. This is a
 benchmark, never a test: the numbers depend on the machine and its load (check ``uptime``).
 
     python3 scripts/bench_speed.py --gadfly build/mfm/gadfly --baseline OLD/build/mfm/gadfly \\
-        [--n-dense 16] [--ranks 1 2] [--threads 1] [--param KEY=VALUE ...]
+        [--n-dense 16] [--layouts 1x1 1x2 2x1] [--param KEY=VALUE ...]
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
 PROGRESS = re.compile(r"^Step\s+\d+\s+t=\S+\s+dt=\S+\s+active=(\d+)")
-MEMORY = re.compile(r"^MEMORY: .* to (\d+) bytes per local particle")
+MEMORY = re.compile(r"^MEMORY: .* to ([0-9.e+]+) bytes per local particle")
 PHASES = ("domain", "treebuild", "density", "hydro", "gravity")
 
 
@@ -63,7 +64,7 @@ def run_one(exe: str, ics: Path, work: Path, ranks: int, threads: int, extra: li
                        check=True, capture_output=True, text=True)
     wall = time.monotonic() - t0
     active = [int(m.group(1)) for m in map(PROGRESS.match, r.stdout.splitlines()) if m]
-    mem = [int(m.group(1)) for m in map(MEMORY.match, r.stdout.splitlines()) if m]
+    mem = [float(m.group(1)) for m in map(MEMORY.match, (r.stdout + r.stderr).splitlines()) if m]
     import check_sod  # noqa: E402 (needs scripts/ on the path)
     snaps = sorted(out.glob("snapshot_*.hdf5"))
     l1 = check_sod.measure(str(snaps[-1]), ics=str(ics))[0]["l1_density"]
@@ -78,8 +79,8 @@ def main() -> int:
     ap.add_argument("--baseline", help="executable to compare with (run first, same ICs)")
     ap.add_argument("--n-dense", type=int, default=16, help="Sod: particles across the dense side")
     ap.add_argument("--t-end", type=float, default=0.15)
-    ap.add_argument("--ranks", type=int, nargs="+", default=[1])
-    ap.add_argument("--threads", type=int, nargs="+", default=[1])
+    ap.add_argument("--layouts", nargs="+", default=["1x1"],
+                    help="RANKSxTHREADS per run, e.g. 1x1 1x2 2x1")
     ap.add_argument("--param", nargs="*", default=[], help="extra KEY=VALUE parameter lines")
     ap.add_argument("--workdir", default=None)
     a = ap.parse_args()
@@ -102,26 +103,31 @@ def main() -> int:
                 f"{'updates':>9} {'us/upd':>7} " + " ".join(f"{p[:8]:>8}" for p in PHASES) +
                 f" {'rest':>6} {'B/part':>7} {'L1(rho)':>8} {'speedup':>7}")
         print(head)
-        for ranks in a.ranks:
-            for threads in a.threads:
-                base_us = None
-                for k, exe in enumerate(exes):
-                    d = work / f"run{k}_np{ranks}_t{threads}"
-                    d.mkdir(exist_ok=True)
-                    c = run_one(exe, ics, d, ranks, threads, a.param, mpirun, a.t_end)
-                    cores = ranks * threads
-                    us = 1e6 * c["wall"] * cores / c["updates"]
-                    per = {p: 1e6 * c["phases"].get(p, 0.0) * cores / c["updates"]
-                           for p in PHASES}
-                    rest = us - sum(per.values())
-                    if k == 0 and a.baseline:
-                        base_us = us
-                    ratio = f"{base_us / us:7.2f}" if base_us else f"{'':>7}"
-                    name = exe if len(exe) <= 28 else "..." + exe[-25:]
-                    print(f"{name:<28} {ranks:>5} {threads:>3} {c['wall']:>7.2f} "
-                          f"{c['steps']:>5} {c['updates']:>9} {us:>7.2f} " +
-                          " ".join(f"{per[p]:>8.2f}" for p in PHASES) +
-                          f" {rest:>6.2f} {c['bytes']:>7} {c['l1']:>8.5f} {ratio}", flush=True)
+        base_us: dict = {}  # cores -> the baseline's us/upd on as many ranks (1 thread each)
+        for layout in a.layouts:
+            ranks, threads = (int(v) for v in layout.split("x"))
+            cores = ranks * threads
+            runs = []
+            if a.baseline and cores not in base_us:
+                runs.append((a.baseline, cores, 1))
+            runs += [(exe, ranks, threads) for exe in a.gadfly]
+            for exe, r, t in runs:
+                d = work / f"run_{Path(exe).parent.name}_{abs(hash(exe)) % 10**6}_np{r}_t{t}"
+                d.mkdir(exist_ok=True)
+                c = run_one(exe, ics, d, r, t, a.param, mpirun, a.t_end)
+                us = 1e6 * c["wall"] * cores / c["updates"]
+                per = {p: 1e6 * c["phases"].get(p, 0.0) * cores / c["updates"] for p in PHASES}
+                rest = us - sum(per.values())
+                is_base = exe == a.baseline and t == 1 and r == cores and cores not in base_us
+                if is_base:
+                    base_us[cores] = us
+                ratio = f"{base_us[cores] / us:7.2f}" if cores in base_us and not is_base \
+                    else f"{'':>7}"
+                name = exe if len(exe) <= 28 else "..." + exe[-25:]
+                print(f"{name:<28} {r:>5} {t:>3} {c['wall']:>7.2f} "
+                      f"{c['steps']:>5} {c['updates']:>9} {us:>7.2f} " +
+                      " ".join(f"{per[p]:>8.2f}" for p in PHASES) +
+                      f" {rest:>6.2f} {c['bytes']:>7.0f} {c['l1']:>8.5f} {ratio}", flush=True)
     return 0
 
 

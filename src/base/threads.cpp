@@ -16,6 +16,14 @@ void configure_from_environment() {
 #endif
 }
 
+void set_count(int n) {
+#ifdef _OPENMP
+  omp_set_num_threads(n < 1 ? 1 : n);
+#else
+  (void)n;
+#endif
+}
+
 int count() {
 #ifdef _OPENMP
   return omp_get_max_threads();

@@ -83,6 +83,8 @@ void Simulation::drift_to(IntTime ti) {
   const bool with_pm = particles_.with_pm;
   const double pm_ahead = with_pm ? gravity_kick_factor(run_.ti_current, run_.pm_ti_paid) : 0.0;
   const std::size_t n_gas = particles_.n_gas();
+  // Each particle on its own: on threads (base/threads.hpp), the same result for any count.
+#pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     Vec3& x = particles_.pos[i];
     const Vec3 v = i < n_gas ? scheme_.drift_velocity(particles_, i, dt_hydro, dt_kick, pm_ahead)
@@ -109,6 +111,7 @@ void Simulation::drift_to(IntTime ti) {
   const double hubble_cooling = cosmo_ && Scheme::kThermal == hydro::ThermalVariable::InternalEnergy
                                     ? std::pow(t_old / t_new, 3 * (eos.gamma - 1))
                                     : 1.0;
+#pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < particles_.n_gas(); ++i) {
     for (int d = 0; d < 3; ++d)
       particles_.vel_pred[i][d] +=

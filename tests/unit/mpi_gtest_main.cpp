@@ -2,11 +2,13 @@
 // rank 0, and fails on all ranks if any rank failed (so ctest sees a failure on 2 or 3 ranks).
 #include <gtest/gtest.h>
 
+#include "gadfly/base/threads.hpp"
 #include "gadfly/log/logger.hpp"
 #include "gadfly/mpi/communicator.hpp"
 
 int main(int argc, char** argv) {
   gadfly::mpi::Environment env(&argc, &argv);
+  gadfly::threads::configure_from_environment();  // as gadfly: 1 thread unless OMP_NUM_THREADS
   gadfly::mpi::Communicator comm;
   gadfly::log::set_rank(comm.rank(), comm.size());
   gadfly::log::set_quiet(true);

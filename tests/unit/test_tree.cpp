@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "gadfly/base/threads.hpp"
 #include "gadfly/mpi/communicator.hpp"
 #include "gadfly/tree/geometry.hpp"
 #include "gadfly/tree/grouped_search.hpp"
@@ -364,7 +365,9 @@ void check_grouped(Distribution dist, BoxKind kind, unsigned seed) {
       else
         gadfly::tree::for_each_grouped<false>(tree, q.data(), q.size(), group, visit);
       ASSERT_EQ(visited, q.size()) << what;
-      EXPECT_GT(pairs, 5 * q.size()) << what;  // real neighbour sets (as run_case)
+      // Real neighbour sets, beyond the query itself: measured at least 2.4 per query (the 3D
+      // tube with the sanitizer builds' 500 points), above 10 with 1500.
+      EXPECT_GT(pairs, 2 * q.size()) << what;
     }
   }
 }
@@ -375,6 +378,50 @@ TYPED_TEST(TreeTest, GroupedSearchesMatchTheWalk) {
     for (BoxKind kind :
          {BoxKind::kOpen, BoxKind::kPeriodicCube, BoxKind::kPeriodicSlab, BoxKind::kPeriodicTube})
       check_grouped<D>(dist, kind, 31 + int(kind) + 7 * int(dist));
+}
+
+// On threads (for_each_grouped_parallel): every query is visited once, by one thread, with the
+// serial search's callbacks; each thread's queries form one block, the blocks in thread order,
+// so per-thread buffers joined in thread order are in query order. 1, 2 and 3 threads.
+TYPED_TEST(TreeTest, ThreadedGroupsKeepQueryOrder) {
+  constexpr int D = TypeParam::value;
+  const Box box = make_box<D>(BoxKind::kPeriodicCube);
+  const Cloud c = make_cloud<D>(kPoints, Distribution::kClustered, box, 77);
+  Octree<D> tree(c.x.data(), c.x.size(), box);
+  tree.update_hmax(c.H.data());
+  struct Query {
+    Vec3 pos;
+    double radius;
+  };
+  std::vector<Query> q;
+  for (std::size_t i : tree.order()) q.push_back({c.x[i], c.H[i]});
+  std::vector<std::size_t> serial(q.size(), 0);  // neighbour count of each query, serial
+  typename Octree<D>::Group group;
+  gadfly::tree::for_each_grouped<true>(
+      tree, q.data(), q.size(), group, [&](std::size_t t, auto&& search) {
+        search([&](std::size_t, const Vec3&, double) { ++serial[t]; });
+      });
+  for (int n : {1, 2, 3}) {
+    gadfly::threads::set_count(n);
+    std::vector<std::vector<std::size_t>> by_thread(
+        static_cast<std::size_t>(gadfly::threads::count()));
+    std::vector<std::size_t> count(q.size(), 0), visits(q.size(), 0);
+    gadfly::tree::for_each_grouped_parallel<true>(
+        tree, q.data(), q.size(), [&](std::size_t t, auto&& search, int thread) {
+          ++visits[t];
+          by_thread[std::size_t(thread)].push_back(t);
+          search([&](std::size_t, const Vec3&, double) { ++count[t]; });
+        });
+    std::vector<std::size_t> joined;
+    for (const auto& b : by_thread) joined.insert(joined.end(), b.begin(), b.end());
+    ASSERT_EQ(joined.size(), q.size()) << n << " threads";
+    for (std::size_t t = 0; t < q.size(); ++t) {
+      ASSERT_EQ(joined[t], t) << n << " threads: blocks in thread order";
+      ASSERT_EQ(visits[t], 1u);
+      ASSERT_EQ(count[t], serial[t]);
+    }
+  }
+  gadfly::threads::set_count(1);
 }
 
 TYPED_TEST(TreeTest, AllDuplicatesFormOneLeaf) {

@@ -10,6 +10,8 @@ namespace gadfly::threads {
 
 /// Apply the default: one thread per rank unless OMP_NUM_THREADS is set. Call once at startup.
 void configure_from_environment();
+/// Use n threads from now on (tests; a run takes OMP_NUM_THREADS). No effect without OpenMP.
+void set_count(int n);
 /// Number of threads a parallel loop uses.
 int count();
 /// This thread's number in the current parallel region, 0 outside one.

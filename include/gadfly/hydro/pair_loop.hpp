@@ -126,7 +126,10 @@ void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, con
     Partner share;
     bool wake;  // inactive j to be woken (the step is cut short after the loop)
   };
-  std::vector<std::vector<Share>> shares(std::size_t(threads::count()));
+  std::vector<std::vector<Share>> shares(static_cast<std::size_t>(threads::count()));
+  // One thread applies each share at once: the same operations in the same order as the records
+  // (pair() reads nothing apply() changes), without keeping them.
+  const bool serial = threads::count() == 1;
   auto one = [&](const Query& a, auto&& search, int thread) {
     Result res;
     std::vector<Share>& out = shares[std::size_t(thread)];
@@ -140,7 +143,13 @@ void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, con
       Partner share{};
       const double vsig = pair(a, j, j_active, dx, r2, res, share, thread);
       if (vsig < 0) return;
-      out.push_back({j, share, !j_active && needs_wake_up(p, j, vsig, a_bin, sp, wake)});
+      const bool woken = !j_active && needs_wake_up(p, j, vsig, a_bin, sp, wake);
+      if (serial) {
+        apply(j, share);
+        if (woken) p.wake_flag[j] = 1;  // pair_schedule.hpp
+      } else {
+        out.push_back({j, share, woken});
+      }
     });
     return res;
   };

@@ -340,7 +340,7 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
   MfmCounters local;
   // Per thread (pair() runs on threads): the pair counters, summed after the loop, and the
   // failed pairs, sorted after it by their IDs (the same list for any number of threads).
-  std::vector<PairCounters> thread_counters(std::size_t(threads::count()));
+  std::vector<PairCounters> thread_counters(static_cast<std::size_t>(threads::count()));
   std::vector<std::vector<FailedPair>> thread_failures(thread_counters.size());
   const double eta = s.dual_energy_eta;
 

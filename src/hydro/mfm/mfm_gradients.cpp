@@ -158,7 +158,7 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
   };
   // Threads: each fills its own list buffer (a contiguous block of queries), and the buffers are
   // joined in thread order, i.e. query order; the lists do not depend on the thread count.
-  std::vector<std::vector<std::uint32_t>> thread_lists(std::size_t(threads::count()));
+  std::vector<std::vector<std::uint32_t>> thread_lists(static_cast<std::size_t>(threads::count()));
   std::vector<std::uint32_t> list_length;  // per query of a local batch
   mpi::import_export<GradientQuery, GradientSums>(
       comm, extents, box, active,
@@ -175,6 +175,16 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
       },
       [&](const GradientQuery* qs, std::size_t n, GradientSums* out) {
         const bool local = n > 0 && qs[0].rank == me;  // a batch is all local or all imported
+        if (local && thread_lists.size() == 1) {  // one thread: straight into the lists
+          tree::for_each_grouped_parallel<true>(
+              tree, qs, n, [&](std::size_t t, auto&& search, int) {
+                if (qs[t].slot != next_slot)
+                  GADFLY_FATAL("MFM gradient loop: local queries out of order");
+                lists.begin[next_slot++] = static_cast<std::uint32_t>(lists.index.size());
+                out[t] = gradient_sums(qs[t], search, &lists.index);
+              });
+          return;
+        }
         if (local) {
           for (auto& buffer : thread_lists) buffer.clear();
           list_length.assign(n, 0);
