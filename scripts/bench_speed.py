@@ -18,7 +18,12 @@ claim is a ratio measured in one run on one machine. This is a
 benchmark, never a test: the numbers depend on the machine and its load (check ``uptime``).
 
     python3 scripts/bench_speed.py --gadfly build/mfm/gadfly --baseline OLD/build/mfm/gadfly \\
-        [--n-dense 16] [--layouts 1x1 1x2 2x1] [--param KEY=VALUE ...]
+        [--n-dense 16] [--layouts 1x1 1x2 2x1] [--example params/sod3d_mfm.param]
+        [--param KEY=VALUE ...]
+
+Every run takes the settings of the example parameter file (CourantFac, MaxSizeTimestep,
+GammaAdiabatic, ...: the keys a user runs with), the ICs, times and output keys of its own, and
+the --param overrides.
 """
 
 from __future__ import annotations
@@ -49,14 +54,28 @@ def cpu_totals(path: Path) -> dict:
     return tot
 
 
-def run_one(exe: str, ics: Path, work: Path, ranks: int, threads: int, extra: list,
+OWN_KEYS = ("InitCondFile", "OutputDir", "TimeBegin", "TimeMax", "TimeOfFirstSnapshot",
+            "TimeBetSnapshot")
+
+
+def example_settings(path: Path, extra: list) -> list:
+    """The example parameter file's lines but the run's own keys, then KEY=VALUE overrides."""
+    override = {kv.split("=", 1)[0] for kv in extra}
+    kept = []
+    for line in path.read_text().splitlines():
+        words = line.split("%", 1)[0].split()
+        if words and words[0] not in OWN_KEYS and words[0] not in override:
+            kept.append(" ".join(words))
+    return kept + [kv.replace("=", " ", 1) for kv in extra]
+
+
+def run_one(exe: str, ics: Path, work: Path, ranks: int, threads: int, settings: list,
             mpirun: list, t_end: float) -> dict:
     """One run: wall time, steps, updates, per-phase seconds, memory, L1(rho)."""
     out = work / "out"
     param = work / "run.param"
     lines = [f"InitCondFile {ics}", f"OutputDir {out}", "TimeBegin 0", f"TimeMax {t_end}",
-             f"TimeOfFirstSnapshot {t_end}", "TimeBetSnapshot 1"]
-    lines += [kv.replace("=", " ", 1) for kv in extra]
+             f"TimeOfFirstSnapshot {t_end}", "TimeBetSnapshot 1"] + settings
     param.write_text("\n".join(lines) + "\n")
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     t0 = time.monotonic()
@@ -81,6 +100,9 @@ def main() -> int:
     ap.add_argument("--t-end", type=float, default=0.15)
     ap.add_argument("--layouts", nargs="+", default=["1x1"],
                     help="RANKSxTHREADS per run, e.g. 1x1 1x2 2x1")
+    ap.add_argument("--example", default=str(ROOT / "params/sod3d_mfm.param"),
+                    help="the example whose settings (CourantFac, ...) every run uses "
+                         "(params/sod3d.param for SPH)")
     ap.add_argument("--param", nargs="*", default=[], help="extra KEY=VALUE parameter lines")
     ap.add_argument("--workdir", default=None)
     a = ap.parse_args()
@@ -89,6 +111,7 @@ def main() -> int:
         if not Path(exe).exists():
             print(f"error: {exe} is not built", file=sys.stderr)
             return 2
+    settings = example_settings(Path(a.example), a.param)
     mpirun = ["mpirun", "--oversubscribe", "--allow-run-as-root", "-np"]
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(a.workdir or tmp)
@@ -97,8 +120,9 @@ def main() -> int:
         subprocess.run([sys.executable, str(ROOT / "ics/make_ics.py"), "sod", "--dim", "3",
                         "--n-dense", str(a.n_dense), "-q", "-o", str(ics)], check=True)
         ics = ics.with_suffix(".hdf5")
-        print(f"# Sod 3D, {a.n_dense} across the dense side, t = {a.t_end}; "
-              "us per particle update per core (wall, then rank 0's phases)")
+        print(f"# Sod 3D, {a.n_dense} across the dense side, t = {a.t_end}, the settings of "
+              f"{Path(a.example).name}: " + "; ".join(settings))
+        print("# us per particle update per core (wall, then rank 0's phases)")
         head = (f"{'executable':<28} {'ranks':>5} {'thr':>3} {'wall s':>7} {'steps':>5} "
                 f"{'updates':>9} {'us/upd':>7} " + " ".join(f"{p[:8]:>8}" for p in PHASES) +
                 f" {'rest':>6} {'B/part':>7} {'L1(rho)':>8} {'speedup':>7}")
@@ -114,7 +138,7 @@ def main() -> int:
             for exe, r, t in runs:
                 d = work / f"run_{Path(exe).parent.name}_{abs(hash(exe)) % 10**6}_np{r}_t{t}"
                 d.mkdir(exist_ok=True)
-                c = run_one(exe, ics, d, r, t, a.param, mpirun, a.t_end)
+                c = run_one(exe, ics, d, r, t, settings, mpirun, a.t_end)
                 us = 1e6 * c["wall"] * cores / c["updates"]
                 per = {p: 1e6 * c["phases"].get(p, 0.0) * cores / c["updates"] for p in PHASES}
                 rest = us - sum(per.values())

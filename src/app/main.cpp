@@ -10,6 +10,7 @@
 #include "gadfly/app/command_line.hpp"
 #include "gadfly/base/config_info.hpp"
 #include "gadfly/base/error.hpp"
+#include "gadfly/base/memory.hpp"
 #include "gadfly/base/threads.hpp"
 #include "gadfly/build_config.hpp"
 #include "gadfly/core/simulation.hpp"
@@ -90,6 +91,7 @@ int run(const mpi::Communicator& comm, const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  gadfly::memory::keep_freed_memory();  // before the allocations it is for
   gadfly::mpi::Environment env(&argc, &argv);
   gadfly::threads::configure_from_environment();
   gadfly::mpi::Communicator comm;

@@ -124,11 +124,18 @@ std::uint64_t Decomposition::redistribute(const mpi::Communicator& comm,
     sort_by_key_id(order, new_n_gas, n_comb, key, id);
   }
 
+  // Nothing left or came and the order is kept (one rank, most steps): the columns stay as
+  // they are (the exchanges below are collective and still run).
+  bool kept = leave.empty() && plan.n_recv() == 0;
+  for (std::size_t k = 0; kept && k < n_comb; ++k) kept = order[k] == k;
+
   // Move and reorder one column at a time, so at most one column is in flight.
   store.for_each_column([&](const char*, auto& column) {
     using Column = std::decay_t<decltype(column)>;
     const Column recv = plan.exchange(column);
+    if (kept) return;
     Column out(n_comb);
+#pragma omp parallel for schedule(static)
     for (std::size_t k = 0; k < n_comb; ++k) {
       const std::size_t c = order[k];
       out[k] = c < n_stay ? column[stay[c]] : recv[c - n_stay];
@@ -139,7 +146,9 @@ std::uint64_t Decomposition::redistribute(const mpi::Communicator& comm,
     using Column = std::decay_t<decltype(column)>;
     std::vector<std::size_t> counts;
     const Column recv = plan.exchange_prefix(column, n_gas, counts);
+    if (kept) return;
     Column out(new_n_gas);
+#pragma omp parallel for schedule(static)
     for (std::size_t k = 0; k < new_n_gas; ++k) {
       const std::size_t g = gidx[order[k]];
       out[k] = g < n_stay_gas ? column[stay[g]] : recv[g - n_stay_gas];

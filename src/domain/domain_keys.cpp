@@ -125,6 +125,7 @@ PeanoKey KeyGrid::key(const Vec3& x) const {
 
 std::vector<PeanoKey> compute_keys(const KeyGrid& grid, const std::vector<Vec3>& positions) {
   std::vector<PeanoKey> keys(positions.size());
+#pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < positions.size(); ++i) keys[i] = grid.key(positions[i]);
   return keys;
 }

@@ -13,6 +13,7 @@
 /// next sync point.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
@@ -112,9 +113,10 @@ inline constexpr std::size_t kPairWave = 4096;
 ///  - merge(i, result): fold a result into target i.
 /// pair() may run on several threads at once: it writes only result, share and its thread's
 /// data, and reads nothing that apply() or merge() change. The queries are evaluated in waves of
-/// kPairWave; at the end of a wave its shares are applied on one thread in query order (pair
-/// order within a query), so every particle's sums are those of a serial loop whatever the number
-/// of threads.
+/// kPairWave; at the end of a wave its shares are applied in query order (pair order within a
+/// query), so every particle's sums are those of a serial loop whatever the number of threads.
+/// The shares are applied on threads too: each thread applies those of one contiguous range of
+/// partners, so apply(j, ...) runs on one thread for a given j.
 template <class Query, class Result, class Partner, class MakeQuery, class Neighbours, class Pair,
           class Apply, class Merge>
 void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, const Box& box,
@@ -126,13 +128,17 @@ void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, con
     Partner share;
     bool wake;  // inactive j to be woken (the step is cut short after the loop)
   };
-  std::vector<std::vector<Share>> shares(static_cast<std::size_t>(threads::count()));
+  // shares[thread * n_threads + range]: what a thread's pairs give the partners of one range of
+  // local indices (range = j * n_threads / n_gas), in the thread's query order.
+  const auto n_threads = static_cast<std::size_t>(threads::count());
+  const std::size_t n_gas = std::max<std::size_t>(p.n_gas(), 1);
+  std::vector<std::vector<Share>> shares(n_threads * n_threads);
   // One thread applies each share at once: the same operations in the same order as the records
   // (pair() reads nothing apply() changes), without keeping them.
-  const bool serial = threads::count() == 1;
+  const bool serial = n_threads == 1;
   auto one = [&](const Query& a, auto&& search, int thread) {
     Result res;
-    std::vector<Share>& out = shares[std::size_t(thread)];
+    std::vector<Share>* out = shares.data() + std::size_t(thread) * n_threads;
     const bool a_active = a.sched.end == sp.now;
     const int a_bin = time::bin_of_step(a.sched.end_new - sp.now);  // its new step's bin
     neighbours(a, search, [&](std::size_t j, const Vec3& dx, double r2) {
@@ -148,7 +154,7 @@ void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, con
         apply(j, share);
         if (woken) p.wake_flag[j] = 1;  // pair_schedule.hpp
       } else {
-        out.push_back({j, share, woken});
+        out[j * n_threads / n_gas].push_back({j, share, woken});
       }
     });
     return res;
@@ -164,13 +170,18 @@ void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, con
                                             [&](std::size_t t, auto&& search, int thread) {
                                               results[t] = one(q[t], search, thread);
                                             });
-          for (std::vector<Share>& list : shares) {  // thread order: query order
-            for (const Share& s : list) {
-              apply(s.j, s.share);
-              if (s.wake) p.wake_flag[s.j] = 1;  // pair_schedule.hpp
+          if (serial) continue;
+        // Range by range on threads; within a range thread order, i.e. query order.
+#pragma omp parallel for schedule(static)
+          for (std::size_t range = 0; range < n_threads; ++range)
+            for (std::size_t thread = 0; thread < n_threads; ++thread) {
+              std::vector<Share>& list = shares[thread * n_threads + range];
+              for (const Share& s : list) {
+                apply(s.j, s.share);
+                if (s.wake) p.wake_flag[s.j] = 1;  // pair_schedule.hpp
+              }
+              list.clear();
             }
-            list.clear();
-          }
         }
       },
       merge, /*symmetric=*/true);

@@ -13,8 +13,10 @@
 ///
 /// Contract (what callers may rely on):
 ///  - Query and Result are trivially copyable; they travel as bytes.
-///  - make(i) is called exactly once per target. The same Query is evaluated locally and
-///    exported, so merge() may change what make() reads.
+///  - make(i) is called exactly once per target for a per-query eval(). The same Query is
+///    evaluated locally and exported, so merge() may change what make() reads. With a batch
+///    eval() make() runs on the rank's threads and may run again for a target that a round's
+///    budget left to the next round (its first Query is dropped): it must only read.
 ///  - eval() is called once for the query of every target on its own rank, and once on every
 ///    other rank r that the query reaches according to DomainExtents::ranks_reached (gather:
 ///    the rank's particle box is within .radius of .pos; symmetric: within max(.radius, hmax_r)
@@ -121,16 +123,38 @@ void import_export_routed(const Communicator& comm, const std::vector<std::size_
     first_exp.clear();
     exp_rank.clear();
     std::size_t used = 0;
-    while (next < targets.size() && (queries.empty() || used < export_budget)) {
-      const Query q = make(targets[next]);
-      route(q, reached);
-      if (!queries.empty() && used + reached.size() * kExportBytes > export_budget) break;
-      first_exp.push_back(exp_rank.size());
-      exp_rank.insert(exp_rank.end(), reached.begin(), reached.end());
-      used += reached.size() * kExportBytes + sizeof(Query) + sizeof(Result);
-      queries.push_back(q);
-      if constexpr (!kBatch) local_results.push_back(eval(q));
-      ++next;
+    if constexpr (kBatch) {
+      // make() on threads for as many targets as the budget can take (each costs at least
+      // sizeof(Query) + sizeof(Result)), then the routes in order: the same round as below.
+      const std::size_t fit = export_budget / (sizeof(Query) + sizeof(Result)) + 1;
+      const std::size_t chunk = std::min(targets.size() - next, fit);
+      queries.resize(chunk);
+      const std::size_t* chunk_targets = targets.data() + next;
+#pragma omp parallel for schedule(static)
+      for (std::size_t t = 0; t < chunk; ++t) queries[t] = make(chunk_targets[t]);
+      std::size_t taken = 0;
+      while (taken < chunk && (taken == 0 || used < export_budget)) {
+        route(queries[taken], reached);
+        if (taken > 0 && used + reached.size() * kExportBytes > export_budget) break;
+        first_exp.push_back(exp_rank.size());
+        exp_rank.insert(exp_rank.end(), reached.begin(), reached.end());
+        used += reached.size() * kExportBytes + sizeof(Query) + sizeof(Result);
+        ++taken;
+      }
+      queries.resize(taken);
+      next += taken;
+    } else {
+      while (next < targets.size() && (queries.empty() || used < export_budget)) {
+        const Query q = make(targets[next]);
+        route(q, reached);
+        if (!queries.empty() && used + reached.size() * kExportBytes > export_budget) break;
+        first_exp.push_back(exp_rank.size());
+        exp_rank.insert(exp_rank.end(), reached.begin(), reached.end());
+        used += reached.size() * kExportBytes + sizeof(Query) + sizeof(Result);
+        queries.push_back(q);
+        local_results.push_back(eval(q));
+        ++next;
+      }
     }
     first_exp.push_back(exp_rank.size());
     if constexpr (kBatch) {

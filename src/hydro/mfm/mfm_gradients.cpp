@@ -175,7 +175,7 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
       },
       [&](const GradientQuery* qs, std::size_t n, GradientSums* out) {
         const bool local = n > 0 && qs[0].rank == me;  // a batch is all local or all imported
-        if (local && thread_lists.size() == 1) {  // one thread: straight into the lists
+        if (local && thread_lists.size() == 1) {       // one thread: straight into the lists
           tree::for_each_grouped_parallel<true>(
               tree, qs, n, [&](std::size_t t, auto&& search, int) {
                 if (qs[t].slot != next_slot)
@@ -219,10 +219,13 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
   using Cell = BuildCellLimiter;
   std::vector<LimiterQuery> lq;
   if constexpr (Cell::kNeedsNeighbourPass) lq.resize(active.size());
-  long long regularised = 0, singular = 0;
-  for (std::size_t i : active) {
+  long long regularised = 0, singular = 0, pairs = 0;  // integer sums: any order is exact
+  const std::size_t n_active = active.size();
+#pragma omp parallel for schedule(static) reduction(+ : regularised, singular, pairs)
+  for (std::size_t a = 0; a < n_active; ++a) {  // each writes particle i and lq[a] only
+    const std::size_t i = active[a];
     const GradientSums& s = sums[slot[i]];
-    stats.pairs += s.pairs;
+    pairs += s.pairs;
     const double H = p.hsml[i];
     const InverseResult inv = invert_gradient_matrix<D>(s.E, H);
     regularised += inv.regularised;
@@ -302,7 +305,7 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
   }
   counters.regularised += static_cast<std::uint64_t>(comm.sum(regularised));
   counters.singular += static_cast<std::uint64_t>(comm.sum(singular));
-  stats.pairs = comm.sum(stats.pairs);
+  stats.pairs = comm.sum(pairs);
   stats.loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   return stats;
 }
