@@ -13,14 +13,35 @@ namespace gadfly::domain {
 
 namespace {
 
-// Sort idx[begin, end) by (key, id); IDs are unique, so the order is total.
+struct SortEntry {
+  PeanoKey key;
+  ParticleId id;
+  std::size_t index;
+  bool operator<(const SortEntry& o) const { return key != o.key ? key < o.key : id < o.id; }
+};
+
+// Sort idx[begin, end) by (key, id). IDs are unique, so the order is total and every sorting
+// algorithm gives the same result. After a drift the order is nearly that of the last step: an
+// insertion sort finishes it in O(n) moves; beyond 8 moves per particle on average std::sort
+// takes over (a new decomposition, large displacements).
 template <class KeyOf, class IdOf>
 void sort_by_key_id(std::vector<std::size_t>& idx, std::size_t begin, std::size_t end, KeyOf key,
                     IdOf id) {
-  std::sort(idx.begin() + begin, idx.begin() + end, [&](std::size_t a, std::size_t b) {
-    const PeanoKey ka = key(a), kb = key(b);
-    return ka != kb ? ka < kb : id(a) < id(b);
-  });
+  std::vector<SortEntry> e(end - begin);
+  for (std::size_t k = 0; k < e.size(); ++k) {
+    const std::size_t c = idx[begin + k];
+    e[k] = {key(c), id(c), c};
+  }
+  const std::size_t budget = 8 * e.size();
+  std::size_t moves = 0;
+  for (std::size_t k = 1; k < e.size() && moves <= budget; ++k) {
+    const SortEntry x = e[k];
+    std::size_t m = k;
+    for (; m > 0 && x < e[m - 1] && moves <= budget; --m, ++moves) e[m] = e[m - 1];
+    e[m] = x;
+  }
+  if (moves > budget) std::sort(e.begin(), e.end());  // e is still a permutation
+  for (std::size_t k = 0; k < e.size(); ++k) idx[begin + k] = e[k].index;
 }
 
 }  // namespace
@@ -78,6 +99,7 @@ std::uint64_t Decomposition::redistribute(const mpi::Communicator& comm,
   // Particles that stay are not sent; leavers are listed in increasing index order, so the gas
   // among them come first in every destination block.
   std::vector<std::size_t> stay, leave;
+  stay.reserve(n);
   std::vector<int> leave_dest;
   std::vector<std::size_t> gas_send(n_ranks, 0);
   for (std::size_t i = 0; i < n; ++i) {

@@ -382,3 +382,28 @@ TEST(Domain, CutLeavesRespectsTheMemoryCeiling) {
     }
   }
 }
+
+// local_order: (key, ID) order, gas first, for nearly sorted input (the insertion sort after a
+// drift) and for shuffled input with repeated keys (beyond the insertion sort's budget), against
+// std::sort of the same pairs: the order is total, so both must agree exactly.
+TEST(Domain, LocalOrderIsTheKeyIdOrder) {
+  std::mt19937_64 rng(7);
+  for (const bool shuffled : {false, true}) {
+    const std::size_t n = 5000, n_gas = 3000;
+    std::vector<PeanoKey> key(n);
+    std::vector<ParticleId> id(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      key[i] = shuffled ? rng() % 600 : 1000 * i + rng() % 3000;  // repeats / a few swaps
+      id[i] = (n - i) * 7 + 1;
+    }
+    const std::vector<std::size_t> order = gadfly::domain::local_order(key, id, n_gas);
+    auto less = [&](std::size_t a, std::size_t b) {
+      return key[a] != key[b] ? key[a] < key[b] : id[a] < id[b];
+    };
+    std::vector<std::size_t> ref(n);
+    for (std::size_t i = 0; i < n; ++i) ref[i] = i;
+    std::sort(ref.begin(), ref.begin() + n_gas, less);
+    std::sort(ref.begin() + n_gas, ref.end(), less);
+    EXPECT_EQ(order, ref) << (shuffled ? "shuffled" : "nearly sorted");
+  }
+}
