@@ -79,7 +79,10 @@ def run_one(exe: str, ics: Path, work: Path, ranks: int, threads: int, settings:
     param.write_text("\n".join(lines) + "\n")
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     t0 = time.monotonic()
-    r = subprocess.run(mpirun + [str(ranks), exe, "--overwrite", str(param)], env=env,
+    # mpirun binds each rank to one core by default: a rank of several threads gets as many.
+    bind = ["--map-by", f"slot:PE={threads}"] if threads > 1 else []
+    r = subprocess.run(mpirun[:-1] + bind + ["-np", str(ranks), exe, "--overwrite", str(param)],
+                       env=env,
                        check=True, capture_output=True, text=True)
     wall = time.monotonic() - t0
     active = [int(m.group(1)) for m in map(PROGRESS.match, r.stdout.splitlines()) if m]

@@ -53,6 +53,14 @@ void print_banner(const mpi::Communicator& comm) {
     << (threads::count() > 1 ? "s" : "") << " (OMP_NUM_THREADS)\nconfiguration:\n";
   for (const auto& [name, value] : build_configuration()) b << "  " << name << "=" << value << "\n";
   log::info(b.str());
+  const int cores = threads::cores_available();
+  if (comm.any(cores > 0 && cores < threads::count()))
+    log::warning("THREADS: a rank may run on fewer cores than its " +
+                 std::to_string(threads::count()) +
+                 " threads (its CPU affinity; mpirun binds each rank to one core by default): "
+                 "the threads then share the cores. Bind each rank to as many cores as threads, "
+                 "e.g. mpirun --map-by slot:PE=" +
+                 std::to_string(threads::count()) + ", or use --bind-to none");
 }
 
 int run(const mpi::Communicator& comm, const std::vector<std::string>& args) {

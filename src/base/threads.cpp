@@ -3,6 +3,10 @@
 
 #include <cstdlib>
 
+#if defined(__linux__)  // the affinity mask is a Linux call
+#include <sched.h>
+#endif
+
 #ifdef _OPENMP  // the only OpenMP-conditional code: a build without OpenMP has no omp.h
 #include <omp.h>
 #endif
@@ -30,6 +34,15 @@ int count() {
 #else
   return 1;
 #endif
+}
+
+int cores_available() {
+#if defined(__linux__)
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return CPU_COUNT(&set);
+#endif
+  return 0;
 }
 
 int id() {

@@ -5,30 +5,64 @@
 
 namespace gadfly::domain {
 
+namespace {
+
+// The bits of x (below 2^21) spread to every third bit: bit b moves to bit 3b.
+std::uint64_t spread3(std::uint64_t x) {
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffull;
+  x = (x | x << 16) & 0x1f0000ff0000ffull;
+  x = (x | x << 8) & 0x100f00f00f00f00full;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ull;
+  x = (x | x << 2) & 0x1249249249249249ull;
+  return x;
+}
+
+// The bits of x (below 2^32) spread to every other bit: bit b moves to bit 2b.
+std::uint64_t spread2(std::uint64_t x) {
+  x &= 0xffffffffull;
+  x = (x | x << 16) & 0x0000ffff0000ffffull;
+  x = (x | x << 8) & 0x00ff00ff00ff00ffull;
+  x = (x | x << 4) & 0x0f0f0f0f0f0f0f0full;
+  x = (x | x << 2) & 0x3333333333333333ull;
+  x = (x | x << 1) & 0x5555555555555555ull;
+  return x;
+}
+
+// All ones where bit q of x is set, else zero.
+std::uint64_t mask_if(std::uint64_t x, std::uint64_t q) {
+  return std::uint64_t(0) - std::uint64_t((x & q) != 0);
+}
+
+}  // namespace
+
 // Skilling (2004): axes -> transposed Hilbert index, then interleave the bits, most significant
-// level first, axis 0 first within a level.
+// level first, axis 0 first within a level. Without branches: the bit that picks a step is
+// random from particle to particle (the branches cost a mispredict each, 60 per key); no step
+// of level q changes a bit at or above q, so the picking bits can be read as the words change.
 PeanoKey hilbert_key(std::array<std::uint64_t, 3> x, int dim, int bits) {
   if (dim == 1) return x[0];
   const std::uint64_t top = std::uint64_t(1) << (bits - 1);
-  // Inverse undo: reflect or swap lower bits so each level's sub-curve has the same orientation.
+  // Inverse undo: reflect (bit set) or swap (clear) lower bits so each level's sub-curve has
+  // the same orientation.
   for (std::uint64_t q = top; q > 1; q >>= 1) {
     const std::uint64_t p = q - 1;
     for (int i = 0; i < dim; ++i) {
-      if (x[i] & q) {
-        x[0] ^= p;
-      } else {
-        const std::uint64_t t = (x[0] ^ x[i]) & p;
-        x[0] ^= t;
-        x[i] ^= t;
-      }
+      const std::uint64_t set = mask_if(x[i], q);
+      const std::uint64_t t = (x[0] ^ x[i]) & p & ~set;  // 0 for i = 0
+      x[0] ^= (p & set) | t;
+      x[i] ^= t;
     }
   }
   // Gray encode.
   for (int i = 1; i < dim; ++i) x[i] ^= x[i - 1];
   std::uint64_t t = 0;
-  for (std::uint64_t q = top; q > 1; q >>= 1)
-    if (x[dim - 1] & q) t ^= q - 1;
+  for (std::uint64_t q = top; q > 1; q >>= 1) t ^= (q - 1) & mask_if(x[dim - 1], q);
   for (int i = 0; i < dim; ++i) x[i] ^= t;
+  const std::uint64_t below = (std::uint64_t(1) << bits) - 1;
+  if (dim == 3 && bits <= 21)
+    return spread3(x[0] & below) << 2 | spread3(x[1] & below) << 1 | spread3(x[2] & below);
+  if (dim == 2 && bits <= 32) return spread2(x[0] & below) << 1 | spread2(x[1] & below);
   PeanoKey key = 0;
   for (int b = bits - 1; b >= 0; --b)
     for (int i = 0; i < dim; ++i) key = (key << 1) | ((x[i] >> b) & 1);

@@ -14,6 +14,9 @@ void configure_from_environment();
 void set_count(int n);
 /// Number of threads a parallel loop uses.
 int count();
+/// Cores this process may run on (its CPU affinity mask), 0 if unknown. mpirun binds each rank
+/// to one core by default, where every thread of the rank then shares that core.
+int cores_available();
 /// This thread's number in the current parallel region, 0 outside one.
 int id();
 

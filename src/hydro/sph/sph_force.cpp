@@ -212,6 +212,7 @@ ForceStats force_loop(const mpi::Communicator& comm, const Box& box, particles::
   // Per-particle parts of the pair terms, once per evaluation instead of once per pair.
   using SideT = std::conditional_t<kReconstruct, SideWithGradient, Side>;
   std::vector<SideT> sides(n_gas);
+#pragma omp parallel for schedule(static)
   for (std::size_t j = 0; j < n_gas; ++j) {
     static_cast<Side&>(sides[j]) = side_of(p, j, s.gamma, sp.cosmo.inv_a3());
     if constexpr (kReconstruct) sides[j].grad_v = p.grad_vel[j];
