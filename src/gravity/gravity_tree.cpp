@@ -40,8 +40,9 @@ void Tree::walk(const Query& q, InteractionList* L, std::vector<int>* ranks) con
   if (top_.empty()) return;
   const int me = comm_.rank();
   const bool home = q.home == me;
-  std::vector<int>& stack = stack_;
-  stack.assign(1, 0);
+  std::vector<int> stack;  // its own: walks run on several threads at once
+  stack.reserve(64);
+  stack.push_back(0);
   while (!stack.empty()) {
     const TopNode& nd = top_[stack.back()];
     stack.pop_back();
@@ -212,9 +213,7 @@ GravityStats walk_targets(const detail::Tree& tree, const mpi::Communicator& com
     p.potential[i] = 0;
   }
   long long counts[4] = {static_cast<long long>(targets.size()), 0, 0, 0};
-  detail::InteractionList list;
-  int list_home = -1;
-  std::int64_t list_group = 0, route_group = 0;
+  std::int64_t route_group = 0;
   bool route_cached = false;
   std::vector<int> route_ranks;
   mpi::import_export_routed<Query, Result>(
@@ -234,16 +233,27 @@ GravityStats walk_targets(const detail::Tree& tree, const mpi::Communicator& com
         ranks = route_ranks;
         counts[3] += static_cast<long long>(ranks.size());
       },
-      [&](const Query& q) {
-        if (q.home != list_home || q.group != list_group) {
-          list.clear();
-          tree.walk(q, &list, nullptr);
-          list_home = q.home;
-          list_group = q.group;
+      [&](const Query* q, std::size_t n, Result* out) {
+        // Runs of one (home, group) share an interaction list; a list depends on the group
+        // and the home rank only (Tree::walk), so the runs go to the threads in any order
+        // (dynamic: groups differ in cost) and each result is that of a serial loop.
+        std::vector<std::size_t> run_start;
+        for (std::size_t t = 0; t < n; ++t)
+          if (t == 0 || q[t].home != q[t - 1].home || q[t].group != q[t - 1].group)
+            run_start.push_back(t);
+        run_start.push_back(n);
+        const std::size_t n_runs = run_start.size() - 1;
+#pragma omp parallel
+        {
+          detail::InteractionList list;
+#pragma omp for schedule(dynamic)
+          for (std::size_t r = 0; r < n_runs; ++r) {
+            list.clear();
+            tree.walk(q[run_start[r]], &list, nullptr);
+            for (std::size_t t = run_start[r]; t < run_start[r + 1]; ++t)
+              tree.evaluate(q[t], list, out[t]);
+          }
         }
-        Result r;
-        tree.evaluate(q, list, r);
-        return r;
       },
       [&](std::size_t i, const Result& r) {
         for (int a = 0; a < 3; ++a) p.acc_grav[i][a] += r.acc[a];

@@ -343,8 +343,7 @@ class Tree {
   std::vector<Source> shared_;  // particles of shared leaves, all ranks, in key order per leaf
   std::vector<TopNode> top_;
   std::vector<LocalNode> nodes_;
-  mutable std::vector<int> stack_;  // the top walk's stack, reused by every query
-  ShortRangeTable short_range_;     // TreePM's erfc and exp factors (pm_split > 0)
+  ShortRangeTable short_range_;  // TreePM's erfc and exp factors (pm_split > 0)
 };
 
 }  // namespace gadfly::gravity::detail

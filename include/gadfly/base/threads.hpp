@@ -8,6 +8,14 @@
 
 namespace gadfly::threads {
 
+/// One thread's own value on cache lines of its own: per-thread buffers and counters kept side
+/// by side (a std::vector of them) would otherwise share a line at their boundary, and every
+/// push_back or increment of one thread would evict the other's copy (false sharing).
+template <class T>
+struct alignas(64) Padded {
+  T value{};
+};
+
 /// Apply the default: one thread per rank unless OMP_NUM_THREADS is set. Call once at startup.
 void configure_from_environment();
 /// Use n threads from now on (tests; a run takes OMP_NUM_THREADS). No effect without OpenMP.

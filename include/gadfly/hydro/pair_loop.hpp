@@ -132,13 +132,13 @@ void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, con
   // local indices (range = j * n_threads / n_gas), in the thread's query order.
   const auto n_threads = static_cast<std::size_t>(threads::count());
   const std::size_t n_gas = std::max<std::size_t>(p.n_gas(), 1);
-  std::vector<std::vector<Share>> shares(n_threads * n_threads);
+  std::vector<threads::Padded<std::vector<Share>>> shares(n_threads * n_threads);
   // One thread applies each share at once: the same operations in the same order as the records
   // (pair() reads nothing apply() changes), without keeping them.
   const bool serial = n_threads == 1;
   auto one = [&](const Query& a, auto&& search, int thread) {
     Result res;
-    std::vector<Share>* out = shares.data() + std::size_t(thread) * n_threads;
+    threads::Padded<std::vector<Share>>* out = shares.data() + std::size_t(thread) * n_threads;
     const bool a_active = a.sched.end == sp.now;
     const int a_bin = time::bin_of_step(a.sched.end_new - sp.now);  // its new step's bin
     neighbours(a, search, [&](std::size_t j, const Vec3& dx, double r2) {
@@ -154,7 +154,7 @@ void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, con
         apply(j, share);
         if (woken) p.wake_flag[j] = 1;  // pair_schedule.hpp
       } else {
-        out[j * n_threads / n_gas].push_back({j, share, woken});
+        out[j * n_threads / n_gas].value.push_back({j, share, woken});
       }
     });
     return res;
@@ -175,7 +175,7 @@ void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, con
 #pragma omp parallel for schedule(static)
           for (std::size_t range = 0; range < n_threads; ++range)
             for (std::size_t thread = 0; thread < n_threads; ++thread) {
-              std::vector<Share>& list = shares[thread * n_threads + range];
+              std::vector<Share>& list = shares[thread * n_threads + range].value;
               for (const Share& s : list) {
                 apply(s.j, s.share);
                 if (s.wake) p.wake_flag[s.j] = 1;  // pair_schedule.hpp

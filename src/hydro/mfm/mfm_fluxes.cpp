@@ -340,8 +340,9 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
   MfmCounters local;
   // Per thread (pair() runs on threads): the pair counters, summed after the loop, and the
   // failed pairs, sorted after it by their IDs (the same list for any number of threads).
-  std::vector<PairCounters> thread_counters(static_cast<std::size_t>(threads::count()));
-  std::vector<std::vector<FailedPair>> thread_failures(thread_counters.size());
+  std::vector<threads::Padded<PairCounters>> thread_counters(
+      static_cast<std::size_t>(threads::count()));
+  std::vector<threads::Padded<std::vector<FailedPair>>> thread_failures(thread_counters.size());
   const double eta = s.dual_energy_eta;
 
   for_each_active_pair<MfmSide, FluxResult, PartnerShare>(
@@ -363,12 +364,12 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
         const MfmSide b = side_of(p, j, ex);  // gathered from the columns, no per-step table
         const double r = std::sqrt(r2);
         PairFlux f = pair_flux<D, Kernel, BuildSolver, BuildFaceLimiter>(
-            a, b, dx, r, pair_settings, thread_counters[std::size_t(thread)]);
+            a, b, dx, r, pair_settings, thread_counters[std::size_t(thread)].value);
         ++res.pairs;
         res.vsig = std::max(res.vsig, f.vsig);
         if (f.failed) {
           ++res.failed;
-          thread_failures[std::size_t(thread)].push_back(
+          thread_failures[std::size_t(thread)].value.push_back(
               {a.id, p.id[j], a.pos, a.rho, a.P, b.rho, b.P});
           return -1.0;  // no exchange, no wake-up test
         }
@@ -434,10 +435,10 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
         p.vsig_max[i] = std::max(p.vsig_max[i], r.vsig);
         stats.pairs += r.pairs;
       });
-  for (const PairCounters& c : thread_counters) local.pair.merge(c);
+  for (const auto& c : thread_counters) local.pair.merge(c.value);
   std::vector<FailedPair> failures;
   for (const auto& list : thread_failures)
-    failures.insert(failures.end(), list.begin(), list.end());
+    failures.insert(failures.end(), list.value.begin(), list.value.end());
   std::sort(failures.begin(), failures.end(), [](const FailedPair& x, const FailedPair& y) {
     return x.id_i < y.id_i || (x.id_i == y.id_i && x.id_j < y.id_j);
   });

@@ -158,7 +158,8 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
   };
   // Threads: each fills its own list buffer (a contiguous block of queries), and the buffers are
   // joined in thread order, i.e. query order; the lists do not depend on the thread count.
-  std::vector<std::vector<std::uint32_t>> thread_lists(static_cast<std::size_t>(threads::count()));
+  std::vector<threads::Padded<std::vector<std::uint32_t>>> thread_lists(
+      static_cast<std::size_t>(threads::count()));
   std::vector<std::uint32_t> list_length;  // per query of a local batch
   mpi::import_export<GradientQuery, GradientSums>(
       comm, extents, box, active,
@@ -186,12 +187,12 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
           return;
         }
         if (local) {
-          for (auto& buffer : thread_lists) buffer.clear();
+          for (auto& buffer : thread_lists) buffer.value.clear();
           list_length.assign(n, 0);
         }
         tree::for_each_grouped_parallel<true>(
             tree, qs, n, [&](std::size_t t, auto&& search, int thread) {
-              std::vector<std::uint32_t>* list = local ? &thread_lists[thread] : nullptr;
+              std::vector<std::uint32_t>* list = local ? &thread_lists[thread].value : nullptr;
               const std::size_t before = local ? list->size() : 0;
               out[t] = gradient_sums(qs[t], search, list);
               if (local) list_length[t] = static_cast<std::uint32_t>(list->size() - before);
@@ -206,8 +207,9 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
         }
         std::size_t at = first;
         for (const auto& buffer : thread_lists) {
-          std::copy(buffer.begin(), buffer.end(), lists.index.begin() + std::ptrdiff_t(at));
-          at += buffer.size();
+          const std::vector<std::uint32_t>& b = buffer.value;
+          std::copy(b.begin(), b.end(), lists.index.begin() + std::ptrdiff_t(at));
+          at += b.size();
         }
       },
       [&](std::size_t i, const GradientSums& r) { sums[slot[i]].add(r); },
