@@ -77,7 +77,7 @@ def opening(crit: str, tol: float) -> str:
 
 
 def run_gadfly(exe: Path, ics: Path, d: Path, crit: str, tol: float, ranks: int,
-               mpirun: list) -> dict:
+               mpirun: list, threads: int = 1) -> dict:
     d.mkdir(parents=True, exist_ok=True)
     (d / "run.param").write_text(
         f"InitCondFile {ics.with_suffix('')}\nOutputDir {d / 'out'}\nSnapshotFileBase snapshot\n"
@@ -86,8 +86,11 @@ def run_gadfly(exe: Path, ics: Path, d: Path, crit: str, tol: float, ranks: int,
         f"SofteningComovingClass1 {EPS}\nMaxSizeTimestep {DT_MAX}\nOutputAcceleration 1\n"
         + opening(crit, tol))
     t0 = time.monotonic()
-    r = subprocess.run(mpirun + [str(ranks), str(exe), "--overwrite", str(d / "run.param")],
-                       capture_output=True, text=True)
+    # A rank of several threads is bound to as many cores (mpirun binds to one by default).
+    bind = ["--map-by", f"slot:PE={threads}"] if threads > 1 else []
+    r = subprocess.run(mpirun[:-1] + bind + ["-np", str(ranks), str(exe), "--overwrite",
+                                            str(d / "run.param")], capture_output=True, text=True,
+                       env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
     wall = time.monotonic() - t0
     (d / "log.txt").write_text(r.stdout + r.stderr)
     m = TOTALS.search(r.stdout + r.stderr)
@@ -103,7 +106,7 @@ def run_gadfly(exe: Path, ics: Path, d: Path, crit: str, tol: float, ranks: int,
     n = int(m.group(1))
     npart = len(h5py.File(ics, "r")["PartType1/ParticleIDs"])
     return {"us": float(m.group(4)), "ia": (float(m.group(2)), float(m.group(3))), "forces": n,
-            "steady": 1e6 * steady * ranks / (npart * max(nsteps, 1)), "wall": wall,
+            "steady": 1e6 * steady * ranks * threads / (npart * max(nsteps, 1)), "wall": wall,
             "snap": sorted((d / "out").glob("snapshot_*.hdf5"))[-1]}
 
 
@@ -217,6 +220,7 @@ def main() -> int:
     ap.add_argument("--errtol", type=float, nargs="+", default=[0.0025])
     ap.add_argument("--theta", type=float, default=0.7)
     ap.add_argument("--ranks", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=1, help="OMP_NUM_THREADS of gadfly's ranks")
     ap.add_argument("--sample", type=int, default=2000, help="particles of the error estimate")
     ap.add_argument("--gadfly", default=str(ROOT / "build/release/gadfly"),
                     help="gadfly executable (default build/release/gadfly)")
@@ -243,8 +247,9 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(a.workdir or tmp).resolve()
         work.mkdir(parents=True, exist_ok=True)
-        print(f"# tree gravity, Plummer sphere, eps {EPS}, {a.ranks} ranks; us/p/f = core-us "
-              f"(summed over ranks) per particle force; errors over {a.sample} particles")
+        print(f"# tree gravity, Plummer sphere, eps {EPS}, {a.ranks} ranks x {a.threads} "
+              f"thread(s) of gadfly; us/p/f = core-us (summed over ranks and threads) per "
+              f"particle force; errors over {a.sample} particles")
         print(f"{'code':<9} {'criterion':<22} {'N':>8} {'ranks':>5} {'us/p/f':>8} "
               f"{'steps>=1':>8} {'nodes+particles':>16} {'median err':>10} {'99% err':>9} "
               f"{'wall s':>7} {'load':>5}")
@@ -255,8 +260,10 @@ def main() -> int:
                 ics = make_ics(n, work / f"plummer_{n}")
                 d = work / f"{code.lower()}_{crit}_{tol:g}_{n}_np{a.ranks}"
                 exe = Path(a.gadfly if code == "gadfly" else a.gadget4).resolve()
-                c = (run_gadfly if code == "gadfly" else run_gadget4)(exe, ics, d, crit, tol,
-                                                                      a.ranks, mpirun)
+                if code == "gadfly":
+                    c = run_gadfly(exe, ics, d, crit, tol, a.ranks, mpirun, a.threads)
+                else:
+                    c = run_gadget4(exe, ics, d, crit, tol, a.ranks, mpirun)
                 c["load"] = os.getloadavg()[0]
                 key = (code, crit, tol, n)
                 if key not in best:
