@@ -2,10 +2,12 @@
 // drift, and the deterministic local order (gas first, key, ID).
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <string>
 
 #include "gadfly/base/error.hpp"
+#include "gadfly/base/threads.hpp"
 #include "gadfly/domain/decomposition.hpp"
 #include "gadfly/mpi/exchange_plan.hpp"
 
@@ -40,7 +42,7 @@ void sort_by_key_id(std::vector<std::size_t>& idx, std::size_t begin, std::size_
     for (; m > 0 && x < e[m - 1] && moves <= budget; --m, ++moves) e[m] = e[m - 1];
     e[m] = x;
   }
-  if (moves > budget) std::sort(e.begin(), e.end());  // e is still a permutation
+  if (moves > budget) threads::sort_total(e, std::less<SortEntry>());  // still a permutation
   for (std::size_t k = 0; k < e.size(); ++k) idx[begin + k] = e[k].index;
 }
 

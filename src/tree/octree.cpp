@@ -8,6 +8,7 @@
 #include <string>
 
 #include "gadfly/base/error.hpp"
+#include "gadfly/base/threads.hpp"
 #include "gadfly/tree/morton.hpp"
 
 namespace gadfly::tree {
@@ -76,6 +77,7 @@ void Octree<Dim>::build(const Vec3* pos, std::size_t n, const Box& box, int leaf
     std::size_t index;
   };
   std::vector<Keyed> keyed(n);
+#pragma omp parallel for schedule(static)
   for (std::size_t j = 0; j < n; ++j) {
     std::array<std::uint64_t, Dim> u;
     for (int a = 0; a < Dim; ++a) {
@@ -84,10 +86,12 @@ void Octree<Dim>::build(const Vec3* pos, std::size_t n, const Box& box, int leaf
     }
     keyed[j] = {morton_key<Dim>(u), j};
   }
-  std::sort(keyed.begin(), keyed.end(), [](const Keyed& x, const Keyed& y) {
+  // Indices are unique: a total order, so the threads' sort is std::sort's.
+  threads::sort_total(keyed, [](const Keyed& x, const Keyed& y) {
     return x.key < y.key || (x.key == y.key && x.index < y.index);
   });
   std::vector<std::uint64_t> keys(n);
+#pragma omp parallel for schedule(static)
   for (std::size_t k = 0; k < n; ++k) {
     keys[k] = keyed[k].key;
     order_[k] = keyed[k].index;
@@ -245,6 +249,7 @@ template <int Dim>
 void Octree<Dim>::update_hmax(const double* H) {
   const std::size_t n = order_.size();
   h_.resize(n);
+#pragma omp parallel for schedule(static)
   for (std::size_t k = 0; k < n; ++k) h_[k] = H[order_[k]];
   const std::size_t nn = nodes_.size();
   if (nn == 0) return;

@@ -424,6 +424,29 @@ TYPED_TEST(TreeTest, ThreadedGroupsKeepQueryOrder) {
   gadfly::threads::set_count(1);
 }
 
+// The tree build sorts and fills on threads: the same order and nodes on 1, 2 and 3 threads.
+TYPED_TEST(TreeTest, BuildDoesNotDependOnTheThreadCount) {
+  constexpr int D = TypeParam::value;
+  const Box box = make_box<D>(BoxKind::kPeriodicCube);
+  // Above threads::sort_total's serial cut (4096), so the build's sort runs on the threads.
+  const Cloud c = make_cloud<D>(5000, Distribution::kClustered, box, 5);
+  Octree<D> ref(c.x.data(), c.x.size(), box);
+  ref.update_hmax(c.H.data());
+  for (int n : {2, 3}) {
+    gadfly::threads::set_count(n);
+    Octree<D> tree(c.x.data(), c.x.size(), box);
+    tree.update_hmax(c.H.data());
+    ASSERT_EQ(tree.order(), ref.order()) << n << " threads";
+    ASSERT_EQ(tree.num_nodes(), ref.num_nodes()) << n << " threads";
+    for (std::size_t i = 0; i < ref.num_nodes(); ++i) {
+      ASSERT_EQ(tree.node(i).begin, ref.node(i).begin);
+      ASSERT_EQ(tree.node(i).end, ref.node(i).end);
+      ASSERT_EQ(tree.node(i).hmax, ref.node(i).hmax);
+    }
+  }
+  gadfly::threads::set_count(1);
+}
+
 TYPED_TEST(TreeTest, AllDuplicatesFormOneLeaf) {
   constexpr int D = TypeParam::value;
   const Box box = make_box<D>(BoxKind::kPeriodicCube);
@@ -576,4 +599,23 @@ TEST(TreeTiming, DensityLoopUniform3D) {
           leaf, us(t0, t1) * 1e-3, us(t1, t2) / n, us(t2, t3) / n, double(total) / n,
           tree.num_nodes());
   }
+}
+
+// threads::sort_total: std::sort's result for a total order, for block counts that do and do
+// not divide the size, and below the size where it sorts serially.
+TEST(ThreadsSort, EqualsStdSortForATotalOrder) {
+  std::mt19937_64 rng(3);
+  for (std::size_t n : {std::size_t(100), std::size_t(5000), std::size_t(100003)}) {
+    std::vector<std::pair<std::uint64_t, std::size_t>> v(n);
+    for (std::size_t i = 0; i < n; ++i) v[i] = {rng() % (n / 3 + 1), i};  // repeated keys
+    std::vector<std::pair<std::uint64_t, std::size_t>> ref = v;
+    std::sort(ref.begin(), ref.end());
+    for (int t : {1, 2, 3, 5}) {
+      gadfly::threads::set_count(t);
+      auto w = v;
+      gadfly::threads::sort_total(w, std::less<>());
+      ASSERT_EQ(w, ref) << n << " elements, " << t << " threads";
+    }
+  }
+  gadfly::threads::set_count(1);
 }
