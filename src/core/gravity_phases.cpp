@@ -253,14 +253,16 @@ void Simulation::report_gravity() const {
   // Core-seconds over all ranks and their threads per particle force (the benchmark's figure,
   // scripts/bench_gravity.py): wall seconds x ranks x threads.
   const double cores = threads::count();
-  const double core_s = cores * comm_.sum(run_.grav_totals.build_seconds +
-                                          run_.tree_refresh_seconds + run_.grav_totals.walk_seconds);
+  const double core_s =
+      cores * comm_.sum(run_.grav_totals.build_seconds + run_.tree_refresh_seconds +
+                        run_.grav_totals.walk_seconds);
   const double n = double(run_.grav_totals.targets);
   log::info("GRAVITY totals: " + std::to_string(run_.grav_totals.targets) + " particle forces, " +
             log::format_g(run_.grav_totals.node_terms / n, 5) + " nodes and " +
             log::format_g(run_.grav_totals.particle_terms / n, 5) + " particles per force, " +
             log::format_g(1e6 * core_s / n, 5) + " us per particle per force (tree build " +
-            log::format_g(1e6 * cores * comm_.sum(run_.grav_totals.build_seconds) / n, 4) + ", refresh " +
+            log::format_g(1e6 * cores * comm_.sum(run_.grav_totals.build_seconds) / n, 4) +
+            ", refresh " +
             log::format_g(1e6 * cores * comm_.sum(run_.tree_refresh_seconds) / n, 4) + ", walk " +
             log::format_g(1e6 * cores * comm_.sum(run_.grav_totals.walk_seconds) / n, 4) +
             "; core-us over all ranks and threads), " + std::to_string(run_.grav_totals.exported) +

@@ -2,32 +2,11 @@
 #include <cmath>
 
 #include "gadfly/domain/peano.hpp"
+#include "gadfly/tree/morton.hpp"  // the bit interleave of the Morton keys
 
 namespace gadfly::domain {
 
 namespace {
-
-// The bits of x (below 2^21) spread to every third bit: bit b moves to bit 3b.
-std::uint64_t spread3(std::uint64_t x) {
-  x &= 0x1fffff;
-  x = (x | x << 32) & 0x1f00000000ffffull;
-  x = (x | x << 16) & 0x1f0000ff0000ffull;
-  x = (x | x << 8) & 0x100f00f00f00f00full;
-  x = (x | x << 4) & 0x10c30c30c30c30c3ull;
-  x = (x | x << 2) & 0x1249249249249249ull;
-  return x;
-}
-
-// The bits of x (below 2^32) spread to every other bit: bit b moves to bit 2b.
-std::uint64_t spread2(std::uint64_t x) {
-  x &= 0xffffffffull;
-  x = (x | x << 16) & 0x0000ffff0000ffffull;
-  x = (x | x << 8) & 0x00ff00ff00ff00ffull;
-  x = (x | x << 4) & 0x0f0f0f0f0f0f0f0full;
-  x = (x | x << 2) & 0x3333333333333333ull;
-  x = (x | x << 1) & 0x5555555555555555ull;
-  return x;
-}
 
 // All ones where bit q of x is set, else zero.
 std::uint64_t mask_if(std::uint64_t x, std::uint64_t q) {
@@ -61,8 +40,9 @@ PeanoKey hilbert_key(std::array<std::uint64_t, 3> x, int dim, int bits) {
   for (int i = 0; i < dim; ++i) x[i] ^= t;
   const std::uint64_t below = (std::uint64_t(1) << bits) - 1;
   if (dim == 3 && bits <= 21)
-    return spread3(x[0] & below) << 2 | spread3(x[1] & below) << 1 | spread3(x[2] & below);
-  if (dim == 2 && bits <= 32) return spread2(x[0] & below) << 1 | spread2(x[1] & below);
+    return tree::spread3(x[0] & below) << 2 | tree::spread3(x[1] & below) << 1 |
+           tree::spread3(x[2] & below);
+  if (dim == 2 && bits <= 32) return tree::spread2(x[0] & below) << 1 | tree::spread2(x[1] & below);
   PeanoKey key = 0;
   for (int b = bits - 1; b >= 0; --b)
     for (int i = 0; i < dim; ++i) key = (key << 1) | ((x[i] >> b) & 1);

@@ -123,6 +123,16 @@ void import_export_routed(const Communicator& comm, const std::vector<std::size_
     first_exp.clear();
     exp_rank.clear();
     std::size_t used = 0;
+    // Route q and book its exports, unless they would overflow the budget of a round that
+    // already holds a query.
+    auto admit = [&](const Query& q, bool first) {
+      route(q, reached);
+      if (!first && used + reached.size() * kExportBytes > export_budget) return false;
+      first_exp.push_back(exp_rank.size());
+      exp_rank.insert(exp_rank.end(), reached.begin(), reached.end());
+      used += reached.size() * kExportBytes + sizeof(Query) + sizeof(Result);
+      return true;
+    };
     if constexpr (kBatch) {
       // make() on threads for as many targets as the budget can take (each costs at least
       // sizeof(Query) + sizeof(Result)), then the routes in order: the same round as below.
@@ -133,24 +143,15 @@ void import_export_routed(const Communicator& comm, const std::vector<std::size_
 #pragma omp parallel for schedule(static)
       for (std::size_t t = 0; t < chunk; ++t) queries[t] = make(chunk_targets[t]);
       std::size_t taken = 0;
-      while (taken < chunk && (taken == 0 || used < export_budget)) {
-        route(queries[taken], reached);
-        if (taken > 0 && used + reached.size() * kExportBytes > export_budget) break;
-        first_exp.push_back(exp_rank.size());
-        exp_rank.insert(exp_rank.end(), reached.begin(), reached.end());
-        used += reached.size() * kExportBytes + sizeof(Query) + sizeof(Result);
+      while (taken < chunk && (taken == 0 || used < export_budget) &&
+             admit(queries[taken], taken == 0))
         ++taken;
-      }
       queries.resize(taken);
       next += taken;
     } else {
       while (next < targets.size() && (queries.empty() || used < export_budget)) {
         const Query q = make(targets[next]);
-        route(q, reached);
-        if (!queries.empty() && used + reached.size() * kExportBytes > export_budget) break;
-        first_exp.push_back(exp_rank.size());
-        exp_rank.insert(exp_rank.end(), reached.begin(), reached.end());
-        used += reached.size() * kExportBytes + sizeof(Query) + sizeof(Result);
+        if (!admit(q, queries.empty())) break;
         queries.push_back(q);
         local_results.push_back(eval(q));
         ++next;
