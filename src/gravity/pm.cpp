@@ -2,6 +2,9 @@
 #include "gadfly/gravity/pm.hpp"
 
 #include <cmath>
+#include <cstdint>
+
+#include "gadfly/base/threads.hpp"
 
 namespace gadfly::gravity {
 namespace {
@@ -38,15 +41,30 @@ void PmMesh::compute(const mpi::Communicator& comm, const particles::ParticleSto
   auto weights = [&](const Vec3& x, Cic c[3]) {
     for (int a = 0; a < 3; ++a) c[a] = cic((x[a] - lo_[a]) * inv_cell, n);
   };
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    Cic c[3];
-    weights(p.pos[i], c);
-    const double m = p.mass[i];
-    for (int a = 0; a < 2; ++a)
-      for (int b = 0; b < 2; ++b)
-        for (int d = 0; d < 2; ++d)
-          mesh[at(a ? c[0].i1 : c[0].i0, b ? c[1].i1 : c[1].i0, d ? c[2].i1 : c[2].i0)] +=
-              m * (a ? c[0].w1 : c[0].w0) * (b ? c[1].w1 : c[1].w0) * (d ? c[2].w1 : c[2].w0);
+  // On threads: each owns a block of x-planes and takes, from every particle in store order,
+  // the part of its cloud on those planes. Each mesh point then receives its contributions in
+  // store order, as in a serial loop: the mesh does not depend on the thread count.
+  const std::size_t n_part = p.size();
+#pragma omp parallel
+  {
+    const int n_threads = threads::team_size(), me = threads::id();
+    const int x_begin = int(std::int64_t(n) * me / n_threads);
+    const int x_end = int(std::int64_t(n) * (me + 1) / n_threads);
+    auto mine = [&](int x) { return x >= x_begin && x < x_end; };
+    for (std::size_t i = 0; i < n_part; ++i) {
+      const Cic cx = cic((p.pos[i][0] - lo_[0]) * inv_cell, n);
+      if (!mine(cx.i0) && !mine(cx.i1)) continue;
+      Cic c[3];
+      weights(p.pos[i], c);
+      const double m = p.mass[i];
+      for (int a = 0; a < 2; ++a) {
+        if (!mine(a ? c[0].i1 : c[0].i0)) continue;
+        for (int b = 0; b < 2; ++b)
+          for (int d = 0; d < 2; ++d)
+            mesh[at(a ? c[0].i1 : c[0].i0, b ? c[1].i1 : c[1].i0, d ? c[2].i1 : c[2].i0)] +=
+                m * (a ? c[0].w1 : c[0].w0) * (b ? c[1].w1 : c[1].w0) * (d ? c[2].w1 : c[2].w0);
+      }
+    }
   }
   fft_.sum_into_slab(mesh);
   // 2. phi_k = -4 pi G / k^2 exp(-k^2 r_s^2) rho_k / prod sinc^4(k_d cell / 2), k = 0 mode
@@ -55,7 +73,9 @@ void PmMesh::compute(const mpi::Communicator& comm, const particles::ParticleSto
   fft_.forward();
   const double kf = 2 * M_PI / side_;
   const double scale = -4 * M_PI * G / (cell * cell * cell) / (double(n) * n * n);
-  for (int lx = 0; lx < fft_.nx(); ++lx) {
+  const int nx = fft_.nx();
+#pragma omp parallel for schedule(static)  // every mode on its own: any thread count
+  for (int lx = 0; lx < nx; ++lx) {
     const int gx = fft_.x0() + lx;
     const double kx = kf * (gx <= n / 2 ? gx : gx - n);
     for (int y = 0; y < n; ++y) {
@@ -97,7 +117,8 @@ void PmMesh::compute(const mpi::Communicator& comm, const particles::ParticleSto
   for (std::size_t i = 0; i < p.size(); ++i) local_mass += p.mass[i];
   const double background =
       4 * M_PI * G * r_s_ * r_s_ * comm.ordered_sum(local_mass) / (side_ * side_ * side_);
-  for (std::size_t i = 0; i < p.size(); ++i) {
+#pragma omp parallel for schedule(static)  // writes particle i only
+  for (std::size_t i = 0; i < n_part; ++i) {
     Cic c[3];
     weights(p.pos[i], c);
     for (int a = 0; a < 2; ++a)

@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "gadfly/base/error.hpp"
+#include "gadfly/base/threads.hpp"
 #include "tree_nodes.hpp"
 
 namespace gadfly::gravity::detail {
@@ -30,20 +31,24 @@ void Tree::sort_local(const particles::ParticleStore& p, const std::vector<doubl
                       const std::vector<double>* xi, const std::vector<std::uint64_t>* keys) {
   if (keys && keys->size() != p.size())
     GADFLY_FATAL("gravity tree rebuild: the saved topology holds another number of particles");
-  std::vector<Source> unsorted(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i)
+  const std::size_t n = p.size();
+  std::vector<Source> unsorted(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i)
     unsorted[i] = {p.pos[i],  p.mass[i],
                    h_soft[i], xi ? (*xi)[i] : -1.0,
                    p.id[i],   keys ? (*keys)[i] : cube_.key_of(p.pos[i])};
-  // (key, ID): the same order on any number of ranks.
-  order_.resize(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) order_[i] = std::uint32_t(i);
-  std::sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) {
+  // (key, ID): the same order on any number of ranks; the store index last makes the order
+  // total, so the threads' sort is std::sort's (IDs are unique, so it never decides).
+  order_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) order_[i] = std::uint32_t(i);
+  threads::sort_total(order_, [&](std::uint32_t a, std::uint32_t b) {
     const Source &x = unsorted[a], &y = unsorted[b];
-    return x.key < y.key || (x.key == y.key && x.id < y.id);
+    return x.key < y.key || (x.key == y.key && (x.id < y.id || (x.id == y.id && a < b)));
   });
-  local_.resize(p.size());
-  for (std::size_t k = 0; k < p.size(); ++k) local_[k] = unsorted[order_[k]];
+  local_.resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t k = 0; k < n; ++k) local_[k] = unsorted[order_[k]];
 }
 
 void Tree::refine_top() {
@@ -146,15 +151,20 @@ std::int32_t Tree::build_subtree(std::uint32_t begin, std::uint32_t end) {
     for (int c = 7; c >= 0; --c)
       if (bound[c + 1] > bound[c]) stack.push_back({bound[c], bound[c + 1]});
   }
-  // Skip pointers and moments, children before parents (reverse pre-order).
+  // Skip pointers and moments, children before parents (reverse pre-order); the leaves, which
+  // hold the particle work, first and on threads (each on its own).
   const std::int32_t n_end = std::int32_t(nodes_.size());
+#pragma omp parallel for schedule(dynamic, 64)
+  for (std::int32_t i = root; i < n_end; ++i) {
+    LocalNode& nd = nodes_[i];
+    if (!nd.leaf) continue;
+    nd.next = i + 1;
+    nd.m = leaf_moments(local_, nd.begin, nd.end, nd.cell.center);
+  }
   std::vector<Moments> parts;
   for (std::int32_t i = n_end - 1; i >= root; --i) {
     LocalNode& nd = nodes_[i];
-    if (nd.leaf) {
-      nd.next = i + 1;
-      nd.m = leaf_moments(local_, nd.begin, nd.end, nd.cell.center);
-    } else {
+    if (!nd.leaf) {
       parts.clear();
       // The subtree ends where the range of the last particle's leaf ends: the first node after
       // i whose range starts at nd.end (or the end of this build).
@@ -240,7 +250,9 @@ void Tree::refresh(const particles::ParticleStore& p, const std::vector<double>&
   for (std::size_t k = 0; same && k < local_.size(); ++k) same = p.id[order_[k]] == local_[k].id;
   if (!same)
     GADFLY_FATAL("gravity tree refresh: the particle store changed since the tree was built");
-  for (std::size_t k = 0; k < local_.size(); ++k) {
+  const std::size_t n = local_.size();
+#pragma omp parallel for schedule(static)
+  for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t i = order_[k];
     local_[k].pos = p.pos[i];
     local_[k].mass = p.mass[i];
@@ -248,16 +260,22 @@ void Tree::refresh(const particles::ParticleStore& p, const std::vector<double>&
     local_[k].xi = xi ? (*xi)[i] : -1.0;
   }
   // Local subtrees, children before parents, combined in the build's (Morton) order; each cell
-  // keeps its centre and grows to hold its particles or its children's cells.
+  // keeps its centre and grows to hold its particles or its children's cells. The leaves first,
+  // on threads (each on its own), then the internal nodes.
+  const std::ptrdiff_t n_nodes = std::ptrdiff_t(nodes_.size());
+#pragma omp parallel for schedule(dynamic, 64)
+  for (std::ptrdiff_t i = 0; i < n_nodes; ++i) {
+    LocalNode& nd = nodes_[std::size_t(i)];
+    if (!nd.leaf) continue;
+    nd.cell = cube_.cell_of(local_[nd.begin].key, local_[nd.end - 1].key);
+    nd.m = leaf_moments(local_, nd.begin, nd.end, nd.cell.center);
+    for (std::uint32_t k = nd.begin; k < nd.end; ++k) nd.cell.hold(local_[k].pos);
+  }
   std::vector<Moments> parts;
   for (std::size_t i = nodes_.size(); i-- > 0;) {
     LocalNode& nd = nodes_[i];
+    if (nd.leaf) continue;
     nd.cell = cube_.cell_of(local_[nd.begin].key, local_[nd.end - 1].key);
-    if (nd.leaf) {
-      nd.m = leaf_moments(local_, nd.begin, nd.end, nd.cell.center);
-      for (std::uint32_t k = nd.begin; k < nd.end; ++k) nd.cell.hold(local_[k].pos);
-      continue;
-    }
     parts.clear();
     for (std::int32_t c = std::int32_t(i) + 1; c < nd.next; c = nodes_[c].next)
       parts.push_back(nodes_[c].m);

@@ -3,12 +3,15 @@
 // and an Ewald sum written independently of gravity/ewald.hpp.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
 #include <vector>
 
+#include "gadfly/base/threads.hpp"
 #include "gadfly/gravity/ewald.hpp"
 #include "gadfly/gravity/gravity_tree.hpp"
 #include "gadfly/mpi/communicator.hpp"
@@ -268,6 +271,31 @@ inline std::vector<Body> unit_lattice(int n) {
                      1.0 / (n * n * n),
                      ParticleId(b.size() + 1)});
   return b;
+}
+
+// How many threads a parallel region gets when t are asked for (a build without OpenMP,
+// OMP_DYNAMIC or a thread limit give fewer); leaves the count at t. Tests that compare thread
+// counts skip when they would compare one thread with itself.
+inline int threads_granted(int t) {
+  gadfly::threads::set_count(t);
+  int got = 1;
+#pragma omp parallel
+  {
+#pragma omp single
+    got = gadfly::threads::team_size();
+  }
+  return got;
+}
+
+// Equal forces and potentials, bit for bit, for every ID of `ref`.
+inline void expect_bitwise_equal(const std::map<ParticleId, Force>& ref,
+                                 const std::map<ParticleId, Force>& got, const char* what) {
+  ASSERT_EQ(got.size(), ref.size()) << what;
+  for (const auto& [id, f] : ref) {
+    const Force& g = got.at(id);
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(g.acc[k], f.acc[k]) << what << ", ID " << id;
+    ASSERT_EQ(g.pot, f.pot) << what << ", ID " << id;
+  }
 }
 
 }  // namespace gravity_test

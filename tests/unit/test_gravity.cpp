@@ -187,6 +187,32 @@ TEST(GravityTree, RefreshedAfterDriftMatchesDirectSum) {
   EXPECT_LE(p99, 3.2e-3);
 }
 
+TEST(GravityTree, BuildAndRefreshDoNotDependOnTheThreadCount) {
+  // Threads (issue 14): the keys, the (key, ID) sort (20,000 bodies: more than the 4096 per rank
+  // from which it runs on the threads) and the leaf moments of the build and of a refresh after
+  // a drift; the forces of 2 and 3 threads are those of one, bit for bit.
+  if (threads_granted(3) < 3) {
+    gadfly::threads::set_count(1);
+    GTEST_SKIP() << "fewer than 3 threads in a parallel region";
+  }
+  Communicator comm;
+  const auto all = plummer(20000, 15);
+  const auto moved = drifted(all, 0.03, 16);
+  const double h = 2.8 * 0.01;
+  TreeSettings s;
+  std::map<ParticleId, Force> built[3], refreshed[3];
+  for (int t = 1; t <= 3; ++t) {
+    gadfly::threads::set_count(t);
+    built[t - 1] = tree_forces(comm, all, 2, h, s);
+    refreshed[t - 1] = refreshed_forces(comm, all, moved, 2, h, s);
+  }
+  gadfly::threads::set_count(1);
+  for (int t = 1; t < 3; ++t) {
+    expect_bitwise_equal(built[0], built[t], "built");
+    expect_bitwise_equal(refreshed[0], refreshed[t], "refreshed");
+  }
+}
+
 TEST(GravityTree, RebuiltOnItsTopologyAndRefreshedEqualsTheKeptTreeRefreshed) {
   // Restart files save a kept tree's topology; the resumed run rebuilds on it and refreshes,
   // where the uninterrupted run refreshes its kept tree: the forces must agree bit for bit.

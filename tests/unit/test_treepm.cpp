@@ -99,6 +99,40 @@ TEST(PmMesh, SingleDensityModeGivesItsLongRangeForce) {
   EXPECT_LT(worst, (kdx * kdx / 8 + 1e-4) * amplitude);
 }
 
+// Threads (issue 14): the mesh deposit gives each thread a block of x-planes and each point its
+// contributions in store order, the k-space and interpolation loops touch their own modes and
+// particles, and the gravity tree's build and walk are the serial ones: 1, 2 and 3 threads give
+// the same forces and potentials bit for bit, PM alone and TreePM. 13,000 particles: more than
+// 4096 per rank on 1-3 ranks, so the tree's sort runs on the threads too.
+TEST(TreePm, ForcesDoNotDependOnTheThreadCount) {
+  if (threads_granted(3) < 3) {
+    gadfly::threads::set_count(1);
+    GTEST_SKIP() << "fewer than 3 threads in a parallel region";
+  }
+  const Communicator comm;
+  const auto set = clustered_cube(13000, 12);
+  std::vector<std::vector<Vec3>> acc(3);
+  std::vector<std::vector<double>> pot(3);
+  std::vector<std::map<ParticleId, Force>> total(3);
+  for (int t = 1; t <= 3; ++t) {
+    gadfly::threads::set_count(t);
+    auto p = share(comm, set, 2);
+    PmMesh pm(comm, {0, 0, 0}, 1.0, 32, 1.25);
+    pm.compute(comm, p, 1.0, acc[t - 1], pot[t - 1]);
+    total[t - 1] = treepm_forces(comm, set, 2, 32);
+  }
+  gadfly::threads::set_count(1);
+  for (int t = 1; t < 3; ++t) {
+    ASSERT_EQ(acc[t].size(), acc[0].size());
+    for (std::size_t i = 0; i < acc[0].size(); ++i) {
+      for (int k = 0; k < 3; ++k)
+        ASSERT_EQ(acc[t][i][k], acc[0][i][k]) << "PM, thread count " << t + 1;
+      ASSERT_EQ(pot[t][i], pot[0][i]) << "PM, thread count " << t + 1;
+    }
+    expect_bitwise_equal(total[0], total[t], "TreePM");
+  }
+}
+
 TEST(TreePm, LatticeFeelsNoForce) {
   const Communicator comm;
   const int n = 8;

@@ -31,6 +31,9 @@ int count();
 int cores_available();
 /// This thread's number in the current parallel region, 0 outside one.
 int id();
+/// Number of threads of the enclosing parallel region (1 outside one): what shares of work
+/// split by thread number must cover.
+int team_size();
 
 /// Sort v by less, a strict *total* order (no two elements equivalent), on the threads: one
 /// std::sort per thread of a contiguous block, then pairwise merges. A total order has one
