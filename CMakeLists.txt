@@ -85,6 +85,13 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 # FFTW's MPI interface (libfftw3-mpi-dev) has no pkg-config file: the library next to fftw3's.
 find_library(FFTW3_MPI_LIBRARY NAMES fftw3_mpi HINTS ${FFTW3_LIBRARY_DIRS} REQUIRED)
+# FFTW's threads (libfftw3-dev): on OpenMP's own threads where gadfly has them, else POSIX
+# threads (then one thread: threads::count() is 1 without OpenMP).
+if(GADFLY_OPENMP)
+  find_library(FFTW3_THREADS_LIBRARY NAMES fftw3_omp HINTS ${FFTW3_LIBRARY_DIRS} REQUIRED)
+else()
+  find_library(FFTW3_THREADS_LIBRARY NAMES fftw3_threads HINTS ${FFTW3_LIBRARY_DIRS} REQUIRED)
+endif()
 if(GADFLY_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
@@ -171,7 +178,7 @@ list(FILTER GADFLY_LIB_SOURCES EXCLUDE REGEX "/src/app/")
 add_library(gadfly_lib STATIC ${GADFLY_LIB_SOURCES})
 add_dependencies(gadfly_lib gadfly_git_hash)
 target_link_libraries(gadfly_lib PUBLIC gadfly_options MPI::MPI_CXX hdf5::hdf5 GSL::gsl
-                      Eigen3::Eigen ${FFTW3_MPI_LIBRARY} PkgConfig::FFTW3)
+                      Eigen3::Eigen ${FFTW3_MPI_LIBRARY} ${FFTW3_THREADS_LIBRARY} PkgConfig::FFTW3)
 target_compile_definitions(gadfly_lib PUBLIC ${HDF5_DEFINITIONS})
 
 file(GLOB GADFLY_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/app/*.cpp)

@@ -7,15 +7,21 @@
 #include <algorithm>
 
 #include "gadfly/base/error.hpp"
+#include "gadfly/base/threads.hpp"
 
 namespace gadfly::mpi {
 
 SlabFft3d::SlabFft3d(const Communicator& comm, int n) : n_(n), pad_(2 * (n / 2 + 1)) {
-  static bool initialised = false;  // fftw_mpi_init once per process, after MPI_Init
+  static bool initialised = false;  // once per process, after MPI_Init: threads first
   if (!initialised) {
+    if (!fftw_init_threads()) GADFLY_FATAL("PM mesh: FFTW could not start its threads");
     fftw_mpi_init();
     initialised = true;
   }
+  // The transforms on the rank's threads. FFTW shares the independent 1D transforms of each
+  // stage out over its threads, each with the codelets of the serial plan, so the mesh does not
+  // depend on the thread count (TreePm.ForcesDoNotDependOnTheThreadCount checks it bitwise).
+  fftw_plan_with_nthreads(threads::count());
   ptrdiff_t local_n0 = 0, local_0_start = 0;
   const ptrdiff_t alloc =
       fftw_mpi_local_size_3d(n, n, n / 2 + 1, MPI_COMM_WORLD, &local_n0, &local_0_start);

@@ -243,7 +243,9 @@ DensityStats density_loop(const mpi::Communicator& comm, const Box& box,
     ++stats.iterations;
     stats.evaluations += static_cast<long long>(todo.size());
     std::vector<std::size_t> targets(todo.size());
-    for (std::size_t t = 0; t < todo.size(); ++t) {
+    const std::size_t n_targets = todo.size();
+#pragma omp parallel for schedule(static)
+    for (std::size_t t = 0; t < n_targets; ++t) {
       targets[t] = active[todo[t]];
       sums[todo[t]] = DensitySums{};
     }
@@ -261,8 +263,13 @@ DensityStats density_loop(const mpi::Communicator& comm, const Box& box,
         [&](std::size_t i, const DensitySums& r) { sums[slot[i]].add(r); },
         /*symmetric=*/false);
 
-    std::vector<std::size_t> next;
-    for (std::size_t k : todo) {
+    // The h-solver's step for each particle on threads (each writes particle i and state[k]
+    // only); then, in order, those that go on and those that failed.
+    std::vector<HStatus> status(todo.size());
+    const std::size_t n_todo = todo.size();
+#pragma omp parallel for schedule(static)
+    for (std::size_t t = 0; t < n_todo; ++t) {
+      const std::size_t k = todo[t];
       const std::size_t i = active[k];
       const DensitySums& s = sums[k];
       double H = p.hsml[i];
@@ -274,13 +281,11 @@ DensityStats density_loop(const mpi::Communicator& comm, const Box& box,
       hsk.target *= f_n[k];
       hsk.tolerance *= f_n[k];
       const HStatus st = h_solver_step(hsk, state[k], H, n_eff, f_tilde);
+      status[t] = st;
       if (st == HStatus::Continue) {
         p.hsml[i] = H;
-        next.push_back(k);
         continue;
       }
-      if (st == HStatus::Failed) failed.push_back(i);
-      if (state[k].at_limit) ++stats.at_limit;
       p.num_ngb[i] = n_eff;
       p.omega[i] = f_tilde;
       p.rho[i] = opts.own_mass_density ? p.mass[i] * s.omega : s.rho;
@@ -299,6 +304,16 @@ DensityStats density_loop(const mpi::Communicator& comm, const Box& box,
         const mfm::InverseResult inv = mfm::invert_gradient_matrix<Dim>(s.pos_moment, H);
         for (int a = 0; a < 3; ++a) p.grad_vel[i][a] = mfm::sym_mul<Dim>(inv.B, s.vel_moment[a]);
       }
+    }
+    std::vector<std::size_t> next;
+    for (std::size_t t = 0; t < n_todo; ++t) {
+      const std::size_t k = todo[t];
+      if (status[t] == HStatus::Continue) {
+        next.push_back(k);
+        continue;
+      }
+      if (status[t] == HStatus::Failed) failed.push_back(active[k]);
+      if (state[k].at_limit) ++stats.at_limit;
     }
     todo.swap(next);
   }

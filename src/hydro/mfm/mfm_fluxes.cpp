@@ -330,7 +330,10 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
   pair_settings.hubble_flow = ex.hubble_a();
   const double e_before = comm.ordered_sum(energy_of_gas(p, ia * ia));
 
-  for (std::size_t i : active) {
+  const std::size_t n_active = active.size();
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < n_active; ++a) {
+    const std::size_t i = active[a];
     p.acc_hydro[i] = {0, 0, 0};
     p.dthermal_dt[i] = 0;
     p.prepaid_thermal[i] = 0;
@@ -465,14 +468,19 @@ MfmStats compute_fluxes(const mpi::Communicator& comm, const Box& box, particles
   // Apply the net exchange of this sync point to every particle that took part. The prepaid
   // part is booked as momentum and total specific energy, so that the synchronised state
   // (finish_step) holds exactly the energy paid up to now.
+  // On threads, each particle on its own; the safeguards' counters per thread (integer sums).
+  std::vector<threads::Padded<MfmCounters>> apply_counters(thread_counters.size());
+#pragma omp parallel for schedule(static)
   for (std::size_t k = 0; k < n_gas; ++k) {
     const Exchange& e = exchange[k];
     if (e.dE == 0 && e.dp[0] == 0 && e.dp[1] == 0 && e.dp[2] == 0 && e.dE_prepaid == 0) continue;
     const double m = p.mass[k];
-    apply_exchange(p.vel[k], p.thermal[k], m, e.dp, e.dE, eta, local, &created[k], sf);
+    MfmCounters& count = apply_counters[std::size_t(threads::id())].value;
+    apply_exchange(p.vel[k], p.thermal[k], m, e.dp, e.dE, eta, count, &created[k], sf);
     for (int d = 0; d < 3; ++d) p.prepaid_vel[k][d] += e.dp_prepaid[d] / m * sf;
     p.prepaid_thermal[k] += e.dE_prepaid / m;
   }
+  for (const auto& c : apply_counters) local.merge(c.value);
 
   return_safeguard_energy(comm, gas.extents, box, gas.tree, gas.built, p, created, local);
 
