@@ -1,7 +1,7 @@
 // TreePM in a periodic cube (numerics.md 6.3): the PM mesh alone on a plane wave against its
 // analytic long-range force, and tree (short range) + PM against the Ewald sum of
 // gravity_test_support.hpp (independent of both) on random and clustered sets, a lattice that
-// feels no force, and rank independence. Runs on 1, 2 and 3 ranks.
+// feels no force, and rank independence; the slab FFT on threads. Runs on 1, 2 and 3 ranks.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +11,7 @@
 
 #include "gadfly/gravity/gravity_tree.hpp"
 #include "gadfly/gravity/pm.hpp"
+#include "gadfly/mpi/slab_fft.hpp"
 // The short-range table is private to src/gravity/; its test reads the header directly.
 #include "../../src/gravity/interactions.hpp"
 #include "gravity_test_support.hpp"
@@ -130,6 +131,53 @@ TEST(TreePm, ForcesDoNotDependOnTheThreadCount) {
       ASSERT_EQ(pot[t][i], pot[0][i]) << "PM, thread count " << t + 1;
     }
     expect_bitwise_equal(total[0], total[t], "TreePM");
+  }
+}
+
+// The slab FFT runs on FFTW's threads: its modes and its round trip must not depend on their
+// number (FFTW does not promise it), and the round trip must give n^3 times the mesh back.
+TEST(SlabFft, TransformsDoNotDependOnTheThreadCount) {
+  if (threads_granted(3) < 3) {
+    gadfly::threads::set_count(1);
+    GTEST_SKIP() << "fewer than 3 threads in a parallel region";
+  }
+  const Communicator comm;
+  for (const int n : {48, 64}) {
+    std::vector<std::vector<std::complex<double>>> modes(3);
+    std::vector<std::vector<double>> back(3);
+    double worst = 0;  // round trip against n^3 times the input
+    for (int t = 1; t <= 3; ++t) {
+      gadfly::threads::set_count(t);
+      gadfly::mpi::SlabFft3d fft(comm, n);
+      auto value = [&](int x, int y, int z) {  // a smooth field plus a deterministic hash
+        return std::sin(0.3 * x + 0.7 * y) + std::cos(0.11 * z * x) +
+               double((x * 7919 + y * 104729 + z * 1299709) % 1000) * 1e-3;
+      };
+      for (int lx = 0; lx < fft.nx(); ++lx)
+        for (int y = 0; y < n; ++y)
+          for (int z = 0; z < n; ++z) fft.real(lx, y, z) = value(fft.x0() + lx, y, z);
+      fft.forward();
+      for (int lx = 0; lx < fft.nx(); ++lx)
+        for (int y = 0; y < n; ++y)
+          for (int kz = 0; kz <= n / 2; ++kz) modes[t - 1].push_back(fft.mode(lx, y, kz));
+      fft.backward();
+      const double n3 = double(n) * n * n;
+      for (int lx = 0; lx < fft.nx(); ++lx)
+        for (int y = 0; y < n; ++y)
+          for (int z = 0; z < n; ++z) {
+            back[t - 1].push_back(fft.real(lx, y, z));
+            worst = std::max(worst, std::abs(fft.real(lx, y, z) / n3 - value(fft.x0() + lx, y, z)));
+          }
+    }
+    gadfly::threads::set_count(1);
+    // Round-off of two transforms of n^3 values of order 1: a few ulps times log2(n^3).
+    EXPECT_LT(worst, 1e-12) << "n = " << n;
+    for (int t = 1; t < 3; ++t) {
+      ASSERT_EQ(modes[t].size(), modes[0].size());
+      for (std::size_t k = 0; k < modes[0].size(); ++k)
+        ASSERT_EQ(modes[t][k], modes[0][k]) << "n = " << n << ", threads " << t + 1;
+      ASSERT_EQ(back[t], back[0]) << "n = " << n << ", threads " << t + 1;
+    }
   }
 }
 
