@@ -20,7 +20,8 @@ SlabFft3d::SlabFft3d(const Communicator& comm, int n) : n_(n), pad_(2 * (n / 2 +
   }
   // The transforms on the rank's threads. FFTW shares the independent 1D transforms of each
   // stage out over its threads, each with the codelets of the serial plan, so the mesh does not
-  // depend on the thread count (TreePm.ForcesDoNotDependOnTheThreadCount checks it bitwise).
+  // depend on the thread count. FFTW does not promise it: SlabFft.TransformsDoNotDependOnThe-
+  // ThreadCount and TreePm.ForcesDoNotDependOnTheThreadCount check it bit for bit.
   fftw_plan_with_nthreads(threads::count());
   ptrdiff_t local_n0 = 0, local_0_start = 0;
   const ptrdiff_t alloc =
