@@ -52,10 +52,10 @@ void PmMesh::compute(const mpi::Communicator& comm, const particles::ParticleSto
     const int x_end = int(std::int64_t(n) * (me + 1) / n_threads);
     auto mine = [&](int x) { return x >= x_begin && x < x_end; };
     for (std::size_t i = 0; i < n_part; ++i) {
-      const Cic cx = cic((p.pos[i][0] - lo_[0]) * inv_cell, n);
-      if (!mine(cx.i0) && !mine(cx.i1)) continue;
       Cic c[3];
-      weights(p.pos[i], c);
+      c[0] = cic((p.pos[i][0] - lo_[0]) * inv_cell, n);
+      if (!mine(c[0].i0) && !mine(c[0].i1)) continue;
+      for (int a = 1; a < 3; ++a) c[a] = cic((p.pos[i][a] - lo_[a]) * inv_cell, n);
       const double m = p.mass[i];
       for (int a = 0; a < 2; ++a) {
         if (!mine(a ? c[0].i1 : c[0].i0)) continue;
