@@ -97,6 +97,9 @@ inline bool needs_wake_up(const particles::ParticleStore& p, std::size_t j, doub
 /// Queries of one wave of a threaded pair loop: the partners' shares of a wave are kept until it
 /// ends (about 2 kB per query with 16 pairs), then applied.
 inline constexpr std::size_t kPairWave = 4096;
+/// Partners per block when a wave's shares are dealt out to the threads (a whole number of cache
+/// lines of every column that apply() writes).
+inline constexpr std::size_t kApplyBlock = 64;
 
 /// Run a symmetric pair loop over the active gas (collective; mpi::import_export's contract), on
 /// the rank's threads:
@@ -115,8 +118,8 @@ inline constexpr std::size_t kPairWave = 4096;
 /// data, and reads nothing that apply() or merge() change. The queries are evaluated in waves of
 /// kPairWave; at the end of a wave its shares are applied in query order (pair order within a
 /// query), so every particle's sums are those of a serial loop whatever the number of threads.
-/// The shares are applied on threads too: each thread applies those of one contiguous range of
-/// partners, so apply(j, ...) runs on one thread for a given j.
+/// The shares are applied on threads too: the partners are dealt out to the threads in blocks of
+/// kApplyBlock local indices, so apply(j, ...) runs on one thread for a given j.
 template <class Query, class Result, class Partner, class MakeQuery, class Neighbours, class Pair,
           class Apply, class Merge>
 void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, const Box& box,
@@ -128,10 +131,11 @@ void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, con
     Partner share;
     bool wake;  // inactive j to be woken (the step is cut short after the loop)
   };
-  // shares[thread * n_threads + range]: what a thread's pairs give the partners of one range of
-  // local indices (range = j * n_threads / n_gas), in the thread's query order.
+  // shares[thread * n_threads + range]: what a thread's pairs give the partners of one range
+  // (range = (j / kApplyBlock) mod n_threads), in the thread's query order. The blocks are dealt
+  // out in turn: a wave's queries lie close together, and so do their partners, so halves of the
+  // local indices left one thread to apply nearly every share of a wave (docs/benchmarks.md).
   const auto n_threads = static_cast<std::size_t>(threads::count());
-  const std::size_t n_gas = std::max<std::size_t>(p.n_gas(), 1);
   std::vector<threads::Padded<std::vector<Share>>> shares(n_threads * n_threads);
   // One thread applies each share at once: the same operations in the same order as the records
   // (pair() reads nothing apply() changes), without keeping them.
@@ -154,7 +158,7 @@ void for_each_active_pair(const mpi::Communicator& comm, const GasTree& gas, con
         apply(j, share);
         if (woken) p.wake_flag[j] = 1;  // pair_schedule.hpp
       } else {
-        out[j * n_threads / n_gas].value.push_back({j, share, woken});
+        out[(j / kApplyBlock) % n_threads].value.push_back({j, share, woken});
       }
     });
     return res;
