@@ -10,7 +10,12 @@ layout of ranks and threads (OMP_NUM_THREADS), and prints one table row per run:
 * per phase (domain, treebuild, density, hydro, gravity, the rest): seconds of rank 0's
   cpu.txt * ranks * threads / updates;
 * B/part: peak resident memory per particle (the run's MEMORY line, largest rank);
-* L1(rho): the final snapshot against the exact solution (scripts/check_sod.py).
+* L1(rho): the final snapshot against the exact solution (scripts/check_sod.py: bins of 1/64
+  in 0.7 < x < 1.4, the exact solution at the bin centres, the ctest targets' measure);
+  L1avg: the same bins against the exact solution averaged over each bin (check_sod's
+  ``mode="average"``), which does not charge a code for a jump inside a bin. Issue 14's
+  figures are this measure: its gadfly 0.0110 is 0.0105-0.0108 here for that code (373a72a),
+  against 0.0130-0.0132 in the centre measure.
 
 With ``--baseline EXE`` the baseline runs first, on as many ranks as the layout has cores (one
 thread each: today's MPI-only layout), and a ratio column gives baseline us / this us, so a speed
@@ -90,8 +95,10 @@ def run_one(exe: str, ics: Path, work: Path, ranks: int, threads: int, settings:
     import check_sod  # noqa: E402 (needs scripts/ on the path)
     snaps = sorted(out.glob("snapshot_*.hdf5"))
     l1 = check_sod.measure(str(snaps[-1]), ics=str(ics))[0]["l1_density"]
+    l1avg = check_sod.measure(str(snaps[-1]), ics=str(ics), mode="average")[0]["l1_density"]
     return {"wall": wall, "steps": len(active), "updates": sum(active),
-            "phases": cpu_totals(out / "cpu.txt"), "bytes": mem[-1] if mem else 0, "l1": l1}
+            "phases": cpu_totals(out / "cpu.txt"), "bytes": mem[-1] if mem else 0, "l1": l1,
+            "l1avg": l1avg}
 
 
 def main() -> int:
@@ -128,7 +135,7 @@ def main() -> int:
         print("# us per particle update per core (wall, then rank 0's phases)")
         head = (f"{'executable':<28} {'ranks':>5} {'thr':>3} {'wall s':>7} {'steps':>5} "
                 f"{'updates':>9} {'us/upd':>7} " + " ".join(f"{p[:8]:>8}" for p in PHASES) +
-                f" {'rest':>6} {'B/part':>7} {'L1(rho)':>8} {'speedup':>7}")
+                f" {'rest':>6} {'B/part':>7} {'L1(rho)':>8} {'L1avg':>8} {'speedup':>7}")
         print(head)
         base_us: dict = {}  # cores -> the baseline's us/upd on as many ranks (1 thread each)
         for layout in a.layouts:
@@ -154,7 +161,8 @@ def main() -> int:
                 print(f"{name:<28} {r:>5} {t:>3} {c['wall']:>7.2f} "
                       f"{c['steps']:>5} {c['updates']:>9} {us:>7.2f} " +
                       " ".join(f"{per[p]:>8.2f}" for p in PHASES) +
-                      f" {rest:>6.2f} {c['bytes']:>7.0f} {c['l1']:>8.5f} {ratio}", flush=True)
+                      f" {rest:>6.2f} {c['bytes']:>7.0f} {c['l1']:>8.5f} {c['l1avg']:>8.5f} {ratio}",
+                      flush=True)
     return 0
 
 
