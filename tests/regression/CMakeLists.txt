@@ -113,9 +113,14 @@ gadfly_regression(NAME regression.ballistic_drift SCRIPT ballistic_drift.py NP 3
 gadfly_regression(NAME regression.gravity.plummer SCRIPT plummer_gravity.py NP 2 TIMEOUT 3600)
 gadfly_regression(NAME regression.gravity.tree_update SCRIPT tree_update.py NP 2 TIMEOUT 900)
 # Periodic self-gravity (tree + Ewald, numerics.md 6.3): a plane wave's Jeans growth in a static
-# periodic cube against cosh(omega t), 1 and 2 ranks (~2.5 min on 2 cores).
+# periodic cube against cosh(omega t). The default suite runs it on 2 ranks (~2 min on 2 cores:
+# the relative criterion opens nearly every node of a uniform medium); 1 against 2 ranks is on
+# request (slow, ~5 min), since the Ewald sum's rank independence is unit-tested (test_ewald on
+# 1-3 ranks) and the TreePM run below compares 1 and 2 ranks end to end.
 gadfly_regression(NAME regression.gravity.periodic_plane_wave SCRIPT periodic_plane_wave.py NP 2
-                  TIMEOUT 1800)
+                  TIMEOUT 1800 ARGS --np 2)
+gadfly_regression(NAME regression.gravity.periodic_plane_wave.ranks SCRIPT periodic_plane_wave.py
+                  NP 2 TIMEOUT 3600 LABELS "regression;slow")
 gadfly_regression(NAME regression.gravity.periodic_plane_wave.treepm
                   SCRIPT periodic_plane_wave.py NP 2 TIMEOUT 900 ARGS --pmgrid 64)
 # Comoving integration (numerics.md 7, 8.10): the dark-matter Zel'dovich pancake before its
