@@ -38,9 +38,7 @@ void PmMesh::compute(const mpi::Communicator& comm, const particles::ParticleSto
   auto at = [n](int x, int y, int z) { return (std::size_t(x) * n + y) * n + z; };
   // 1. CIC deposit of the local masses on a full mesh, summed into the slabs.
   std::vector<double> mesh(std::size_t(n) * n * n, 0.0);
-  auto weights = [&](const Vec3& x, Cic c[3]) {
-    for (int a = 0; a < 3; ++a) c[a] = cic((x[a] - lo_[a]) * inv_cell, n);
-  };
+  auto axis = [&](const Vec3& x, int a) { return cic((x[a] - lo_[a]) * inv_cell, n); };
   // On threads: each owns a block of x-planes and takes, from every particle in store order,
   // the part of its cloud on those planes. Each mesh point then receives its contributions in
   // store order, as in a serial loop: the mesh does not depend on the thread count.
@@ -53,9 +51,9 @@ void PmMesh::compute(const mpi::Communicator& comm, const particles::ParticleSto
     auto mine = [&](int x) { return x >= x_begin && x < x_end; };
     for (std::size_t i = 0; i < n_part; ++i) {
       Cic c[3];
-      c[0] = cic((p.pos[i][0] - lo_[0]) * inv_cell, n);
+      c[0] = axis(p.pos[i], 0);  // x first: it decides whether this thread takes a part
       if (!mine(c[0].i0) && !mine(c[0].i1)) continue;
-      for (int a = 1; a < 3; ++a) c[a] = cic((p.pos[i][a] - lo_[a]) * inv_cell, n);
+      for (int a = 1; a < 3; ++a) c[a] = axis(p.pos[i], a);
       const double m = p.mass[i];
       for (int a = 0; a < 2; ++a) {
         if (!mine(a ? c[0].i1 : c[0].i0)) continue;
@@ -120,7 +118,7 @@ void PmMesh::compute(const mpi::Communicator& comm, const particles::ParticleSto
 #pragma omp parallel for schedule(static)  // writes particle i only
   for (std::size_t i = 0; i < n_part; ++i) {
     Cic c[3];
-    weights(p.pos[i], c);
+    for (int a = 0; a < 3; ++a) c[a] = axis(p.pos[i], a);
     for (int a = 0; a < 2; ++a)
       for (int b = 0; b < 2; ++b)
         for (int d = 0; d < 2; ++d) {

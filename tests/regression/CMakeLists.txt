@@ -113,7 +113,7 @@ gadfly_regression(NAME regression.ballistic_drift SCRIPT ballistic_drift.py NP 3
 gadfly_regression(NAME regression.gravity.plummer SCRIPT plummer_gravity.py NP 2 TIMEOUT 3600)
 gadfly_regression(NAME regression.gravity.tree_update SCRIPT tree_update.py NP 2 TIMEOUT 900)
 # Periodic self-gravity (tree + Ewald, numerics.md 6.3): a plane wave's Jeans growth in a static
-# periodic cube against cosh(omega t). The default suite runs it on 2 ranks (~2 min on 2 cores:
+# periodic cube against cosh(omega t). The default suite runs it on 2 ranks (~80 s on 2 cores:
 # the relative criterion opens nearly every node of a uniform medium); 1 against 2 ranks is on
 # request (slow, ~5 min), since the Ewald sum's rank independence is unit-tested (test_ewald on
 # 1-3 ranks) and the TreePM run below compares 1 and 2 ranks end to end.
