@@ -303,6 +303,12 @@ template <int Dim>
 void Octree<Dim>::collect_group(const Vec3* x, const double* H, std::size_t n, bool symmetric,
                                 Group& g) const {
   g.leaves.clear();
+  for (int a = 0; a < Dim; ++a) {
+    g.box_c[a].clear();
+    g.box_h[a].clear();
+  }
+  g.box_hmax.clear();
+  g.hmax = 0.0;
   g.periodic = false;
   if (n == 0 || snodes_.empty()) return;
   Point lo, hi;
@@ -348,6 +354,12 @@ void Octree<Dim>::collect_group(const Vec3* x, const double* H, std::size_t n, b
       continue;
     }
     g.leaves.push_back(i);
+    for (int a = 0; a < Dim; ++a) {
+      g.box_c[a].push_back(nd.c[a]);
+      g.box_h[a].push_back(nd.h[a]);
+    }
+    g.box_hmax.push_back(nd.hmax);
+    g.hmax = std::max(g.hmax, nd.hmax);
     i = nd.next;
   }
 }

@@ -51,7 +51,7 @@ class Octree {
   static constexpr int kKeyBits = Dim == 1 ? 63 : Dim == 2 ? 31 : 21;
   static constexpr int kDefaultLeafSize = 32;
   /// Particles a leaf scan handles per pass (walk()); leaves of duplicates may hold more.
-  static constexpr std::uint32_t kLeafChunk = 32;
+  static constexpr std::uint32_t kLeafChunk = 32;  // one bit each in scan_leaf()'s mask
 
   /// One node; all geometry in the caller's (unwrapped) coordinates.
   struct Node {
@@ -102,6 +102,12 @@ class Octree {
   struct Group {
     std::vector<std::int32_t> leaves;  ///< in pre-order
     bool periodic = false;             ///< whether a query of the group may need a wrap
+    double hmax = 0.0;                 ///< largest hmax of the leaves
+    /// The leaves' search boxes (centre, half-width, hmax) as structure-of-arrays, so that a
+    /// query tests all of them in one vectorised loop.
+    std::array<std::vector<double>, Dim> box_c, box_h;
+    std::vector<double> box_hmax;
+    std::vector<std::uint8_t> in_reach;  ///< scratch: whether the current query reaches leaf k
   };
   /// Fill g with the leaves within reach of any of n queries at centres x[0..n) with radii
   /// H[0..n): within max(H) of the queries' bounding box, or (symmetric) within max(max(H), hmax
@@ -109,11 +115,12 @@ class Octree {
   void collect_group(const Vec3* x, const double* H, std::size_t n, bool symmetric, Group& g) const;
   /// for_each_gather of a query of a group collected with symmetric false: the same callbacks,
   /// in the same order, with bitwise the same dx and r2.
+  /// g's scratch is overwritten.
   template <class F>
-  void for_each_gather(const Group& g, const Vec3& x, double H, F&& f) const;
+  void for_each_gather(Group& g, const Vec3& x, double H, F&& f) const;
   /// for_each_symmetric of a query of a group collected with symmetric true: the same callbacks.
   template <class F>
-  void for_each_symmetric(const Group& g, const Vec3& x, double H, F&& f) const;
+  void for_each_symmetric(Group& g, const Vec3& x, double H, F&& f) const;
 
   /// Number of particles within H of x (gather).
   std::size_t count_gather(const Vec3& x, double H) const {
@@ -180,7 +187,7 @@ class Octree {
   void walk(const Vec3& x, double H, F& f) const;
   /// One query over the leaves of a group (walk() restricted to them).
   template <bool kPeriodic, bool kSymmetric, class F>
-  void walk_leaves(const Group& g, const Vec3& x, double H, F& f) const;
+  void walk_leaves(Group& g, const Vec3& x, double H, F& f) const;
   /// Whether node nd is out of reach of a query at x with radius H (walk()'s pruning test).
   template <bool kPeriodic, bool kSymmetric>
   bool out_of_reach(const SearchNode& nd, const Vec3& x, double H2) const {
@@ -262,10 +269,11 @@ void Octree<Dim>::walk(const Vec3& x, double H, F& f) const {
 }
 
 // A leaf in three passes: the squared distances of a chunk of its particles in a branch-free
-// loop over the coordinate arrays (vectorised), the list of those inside (without branches: a
-// branch per particle, taken at random, costs about what the distances cost), then the
-// callback for them, in tree order; dx is recomputed for those only, with the same operations,
-// so r2 and dx are bitwise those of a one-pass loop.
+// loop over the coordinate arrays (vectorised), a bit mask of those inside (without branches: a
+// branch per particle, taken at random, costs about what the distances cost; a list written at
+// a running count costs a dependent store per candidate), then the callback for the set bits,
+// in tree order; dx is recomputed for those only, with the same operations, so r2 and dx are
+// bitwise those of a one-pass loop.
 template <int Dim>
 template <bool kPeriodic, bool kSymmetric, class F>
 void Octree<Dim>::scan_leaf(const SearchNode& nd, const Vec3& x, double H2, F& f) const {
@@ -282,31 +290,32 @@ void Octree<Dim>::scan_leaf(const SearchNode& nd, const Vec3& x, double H2, F& f
       }
       r2v[t] = r2;
     }
-    std::uint32_t inside[kLeafChunk];
-    std::uint32_t n_in = 0;
+    std::uint32_t inside = 0;  // bit t: particle k0 + t is inside
     for (std::uint32_t t = 0; t < m; ++t) {
-      inside[n_in] = t;
       const double r2 = r2v[t];
+      std::uint32_t in;
       if constexpr (kSymmetric) {
         const double hk = h_[k0 + t];
-        n_in += (r2 < H2) | (r2 < hk * hk);
+        in = (r2 < H2) | (r2 < hk * hk);
       } else {
-        n_in += r2 < H2;
+        in = r2 < H2;
       }
+      inside |= in << t;
     }
-    for (std::uint32_t v = 0; v < n_in; ++v) {
-      const std::uint32_t k = k0 + inside[v];
+    for (; inside != 0; inside &= inside - 1) {
+      const std::uint32_t t = static_cast<std::uint32_t>(__builtin_ctz(inside));
+      const std::uint32_t k = k0 + t;
       for (int a = 0; a < Dim; ++a) dx[a] = wrap<kPeriodic>(x[a] - coord_[a][k], a);
-      f(order_[k], cdx, r2v[inside[v]]);
+      f(order_[k], cdx, r2v[t]);
     }
   }
 }
 
 template <int Dim>
 template <class F>
-void Octree<Dim>::for_each_gather(const Group& g, const Vec3& x, double H, F&& f) const {
+void Octree<Dim>::for_each_gather(Group& g, const Vec3& x, double H, F&& f) const {
   assert(H <= max_radius_ && "search radius exceeds half a periodic box side");
-  if (g.periodic)
+  if (g.periodic && needs_wrap(x, H))
     walk_leaves<true, false>(g, x, H, f);
   else
     walk_leaves<false, false>(g, x, H, f);
@@ -314,28 +323,39 @@ void Octree<Dim>::for_each_gather(const Group& g, const Vec3& x, double H, F&& f
 
 template <int Dim>
 template <class F>
-void Octree<Dim>::for_each_symmetric(const Group& g, const Vec3& x, double H, F&& f) const {
+void Octree<Dim>::for_each_symmetric(Group& g, const Vec3& x, double H, F&& f) const {
   assert(H <= max_radius_ && "search radius exceeds half a periodic box side");
   assert(has_hmax() && "for_each_symmetric needs update_hmax()");
-  if (g.periodic)
+  // Every candidate lies in a leaf of the group, so max(H, the leaves' hmax) bounds its reach.
+  if (g.periodic && needs_wrap(x, std::max(H, g.hmax)))
     walk_leaves<true, true>(g, x, H, f);
   else
     walk_leaves<false, true>(g, x, H, f);
 }
 
 // The group's leaves hold every leaf that walk() would scan for this query, in pre-order, and
-// the test and the scan are walk()'s: the callbacks are walk()'s. A group that may wrap while
-// this query does not (g.periodic, needs_wrap false) wraps separations that need no wrap, which
-// leaves them bitwise unchanged, and no image is within reach (as for walk<true> itself).
+// the test (out_of_reach()'s, on the leaves' boxes copied into the group, one vectorised loop
+// over all of them) and the scan are walk()'s: the callbacks are walk()'s. A query that reaches
+// no periodic image (needs_wrap false) takes direct separations, which are then the nearest
+// images of every particle within its reach, as for walk<false>.
 template <int Dim>
 template <bool kPeriodic, bool kSymmetric, class F>
-void Octree<Dim>::walk_leaves(const Group& g, const Vec3& x, double H, F& f) const {
+void Octree<Dim>::walk_leaves(Group& g, const Vec3& x, double H, F& f) const {
   const double H2 = H * H;
-  for (const std::int32_t i : g.leaves) {
-    const SearchNode& nd = snodes_[i];
-    if (!out_of_reach<kPeriodic, kSymmetric>(nd, x, H2))
-      scan_leaf<kPeriodic, kSymmetric>(nd, x, H2, f);
+  const std::size_t n = g.leaves.size();
+  g.in_reach.resize(n);
+  std::uint8_t* in = g.in_reach.data();
+  for (std::size_t k = 0; k < n; ++k) {
+    double d2 = 0.0;
+    for (int a = 0; a < Dim; ++a) {
+      const double gap = std::fabs(wrap<kPeriodic>(x[a] - g.box_c[a][k], a)) - g.box_h[a][k];
+      d2 += gap > 0.0 ? gap * gap : 0.0;
+    }
+    const double hm = g.box_hmax[k];
+    in[k] = kSymmetric ? (d2 < H2) | (d2 < hm * hm) : d2 < H2;
   }
+  for (std::size_t k = 0; k < n; ++k)
+    if (in[k]) scan_leaf<kPeriodic, kSymmetric>(snodes_[g.leaves[k]], x, H2, f);
 }
 
 extern template class Octree<1>;

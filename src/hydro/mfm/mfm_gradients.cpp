@@ -13,6 +13,7 @@
 #include "gadfly/hydro/mfm/mfm_config.hpp"
 #include "gadfly/hydro/mfm/mfm_scheme.hpp"
 #include "gadfly/hydro/mfm/neighbour_lists.hpp"
+#include "gadfly/hydro/neighbour_batch.hpp"
 #include "gadfly/mpi/import_export.hpp"
 #include "gadfly/tree/grouped_search.hpp"
 #include "gadfly/tree/octree.hpp"
@@ -82,6 +83,79 @@ struct LimiterResult {
   }
 };
 
+// One query's gradient sums over its batch (the pair terms of compute_gradients), kLanes
+// neighbours at a time with one partial sum per lane; the lanes are summed in lane order.
+GradientSums batch_gradient_sums(const NeighbourBatch<D>& b, const particles::ParticleStore& p,
+                                 const GradientQuery& q) {
+  constexpr std::size_t L = kLanes;
+  const double H = q.radius, inv_H = 1.0 / H;
+  const double norm = Kernel::kNorm / std::pow(H, D);
+  double phi_q[kFields];
+  for (int f = 0; f < kFields; ++f) phi_q[f] = field(q, f);
+  const double* rho = p.rho.data();
+  const double* P = p.pressure.data();
+  const double* c = p.sound_speed.data();
+  const Vec3* vel = p.vel_pred.data();
+  alignas(64) double E[6][L] = {}, S[D][L] = {}, g[kFields][D][L] = {};
+  alignas(64) double dmax[kFields][L] = {}, dmin[kFields][L] = {}, rmax[L] = {}, vsig[L] = {};
+  for (std::size_t v0 = 0; v0 < b.padded_size(); v0 += L) {
+#pragma omp simd
+    for (std::size_t l = 0; l < L; ++l) {
+      const std::size_t v = v0 + l;
+      const double m = b.lane_weight(v);  // 0 for the pad entries
+      const std::uint32_t j = b.j(v);
+      const double r = std::sqrt(b.r2(v));
+      double x[D];  // x_j - x_i
+      for (int a = 0; a < D; ++a) x[a] = -b.dx(a, v);
+      double phi_j[kFields];
+      phi_j[0] = rho[j];
+      phi_j[1] = P[j];
+      for (int a = 0; a < D; ++a) phi_j[2 + a] = vel[j][a];
+      double dphi[kFields];
+      for (int f = 0; f < kFields; ++f) {
+        dphi[f] = m * (phi_j[f] - phi_q[f]);
+        dmax[f][l] = std::max(dmax[f][l], dphi[f]);
+        dmin[f][l] = std::min(dmin[f][l], dphi[f]);
+      }
+      rmax[l] = std::max(rmax[l], m * r);
+      double xv = 0;  // x_ij . v_ij
+      for (int a = 0; a < D; ++a) xv -= x[a] * (q.vel[a] - vel[j][a]);
+      // MFM pair signal speed c_i + c_j - min(0, v_ij . x_ij / r) (numerics.md 4.10).
+      vsig[l] = std::max(vsig[l], m * (q.c + c[j] - std::min(0.0, xv / r)));
+      double w, dw;
+      Kernel::eval(r * inv_H, w, dw);  // 0 for r >= H: those pairs add to the extrema only
+      const double W = m * norm * w;
+      E[0][l] += W * x[0] * x[0];
+      if constexpr (D >= 2) {
+        E[1][l] += W * x[1] * x[1];
+        E[3][l] += W * x[0] * x[1];
+      }
+      if constexpr (D >= 3) {
+        E[2][l] += W * x[2] * x[2];
+        E[4][l] += W * x[0] * x[2];
+        E[5][l] += W * x[1] * x[2];
+      }
+      for (int a = 0; a < D; ++a) S[a][l] -= W * x[a];
+      for (int f = 0; f < kFields; ++f)
+        for (int a = 0; a < D; ++a) g[f][a][l] += dphi[f] * x[a] * W;
+    }
+  }
+  GradientSums s;
+  for (std::size_t l = 0; l < L; ++l) {
+    for (int k = 0; k < 6; ++k) s.E[k] += E[k][l];
+    for (int a = 0; a < D; ++a) s.S[a] += S[a][l];
+    for (int f = 0; f < kFields; ++f) {
+      for (int a = 0; a < D; ++a) s.g[f][a] += g[f][a][l];
+      s.dmax[f] = std::max(s.dmax[f], dmax[f][l]);
+      s.dmin[f] = std::min(s.dmin[f], dmin[f][l]);
+    }
+    s.rmax = std::max(s.rmax, rmax[l]);
+    s.vsig = std::max(s.vsig, vsig[l]);
+  }
+  s.pairs = static_cast<long long>(b.size());
+  return s;
+}
+
 }  // namespace
 
 void update_pressure(particles::ParticleStore& p, const std::vector<std::size_t>& gas,
@@ -119,41 +193,23 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
   const int me = comm.rank();
   const tree::PeriodicWrap wrap(box);
   std::uint32_t next_slot = 0;  // local queries are evaluated in target order (import_export)
-  // One query's sums; search(f) runs its symmetric search (grouped); a local query's neighbours
-  // are appended to *list.
-  auto gradient_sums = [&](const GradientQuery& q, auto&& search,
-                           std::vector<std::uint32_t>* list) {
-    GradientSums s;
-    const double H = q.radius;
-    const double norm = Kernel::kNorm / std::pow(H, D);
+  // One query's sums: search(f) runs its symmetric search (grouped) and fills the thread's
+  // batch; a local query's neighbours are appended to *list.
+  std::vector<threads::Padded<NeighbourBatch<D>>> batches(
+      static_cast<std::size_t>(threads::count()));
+  auto gradient_sums = [&](const GradientQuery& q, auto&& search, std::vector<std::uint32_t>* list,
+                           NeighbourBatch<D>& batch) {
+    batch.clear();
+    int min_bin = 127;
     search([&](std::size_t j, const Vec3& dx, double r2) {
       if (p.id[j] == q.id || r2 == 0) return;
-      if (list) list->push_back(static_cast<std::uint32_t>(j));
-      const double r = std::sqrt(r2);
-      ++s.pairs;
-      const Vec3 xji{-dx[0], -dx[1], -dx[2]};
-      double dphi[kFields];
-      for (int f = 0; f < kFields; ++f) {
-        dphi[f] = field(p, j, f) - field(q, f);
-        s.dmax[f] = std::max(s.dmax[f], dphi[f]);
-        s.dmin[f] = std::min(s.dmin[f], dphi[f]);
-      }
-      s.rmax = std::max(s.rmax, r);
-      const Vec3& vj = p.vel_pred[j];
-      const double xv =
-          dx[0] * (q.vel[0] - vj[0]) + dx[1] * (q.vel[1] - vj[1]) + dx[2] * (q.vel[2] - vj[2]);
-      // MFM pair signal speed c_i + c_j - min(0, v_ij . x_ij / r) (numerics.md 4.10).
-      s.vsig = std::max(s.vsig, q.c + p.sound_speed[j] - std::min(0.0, xv / r));
-      s.min_bin = std::min<double>(s.min_bin, p.time_bin[j]);
-      if (r >= H) return;
-      double w, dw;
-      Kernel::eval(r / H, w, dw);
-      const double W = norm * w;
-      add_outer<D>(s.E, xji, W);
-      for (int k = 0; k < D; ++k) s.S[k] += W * dx[k];
-      for (int f = 0; f < kFields; ++f)
-        for (int k = 0; k < D; ++k) s.g[f][k] += dphi[f] * xji[k] * W;
+      min_bin = std::min<int>(min_bin, p.time_bin[j]);
+      batch.push(static_cast<std::uint32_t>(j), dx, r2);
     });
+    if (list) list->insert(list->end(), batch.indices(), batch.indices() + batch.size());
+    batch.pad(4 * q.radius * q.radius);  // r = 2 H: W = 0
+    GradientSums s = batch_gradient_sums(batch, p, q);
+    s.min_bin = min_bin;
     return s;
   };
   // Threads: each fills its own list buffer (a contiguous block of queries), and the buffers are
@@ -182,7 +238,7 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
                 if (qs[t].slot != next_slot)
                   GADFLY_FATAL("MFM gradient loop: local queries out of order");
                 lists.begin[next_slot++] = static_cast<std::uint32_t>(lists.index.size());
-                out[t] = gradient_sums(qs[t], search, &lists.index);
+                out[t] = gradient_sums(qs[t], search, &lists.index, batches[0].value);
               });
           return;
         }
@@ -194,7 +250,7 @@ MfmStats compute_gradients(const mpi::Communicator& comm, const Box& box,
             tree, qs, n, [&](std::size_t t, auto&& search, int thread) {
               std::vector<std::uint32_t>* list = local ? &thread_lists[thread].value : nullptr;
               const std::size_t before = local ? list->size() : 0;
-              out[t] = gradient_sums(qs[t], search, list);
+              out[t] = gradient_sums(qs[t], search, list, batches[thread].value);
               if (local) list_length[t] = static_cast<std::uint32_t>(list->size() - before);
             });
         if (!local) return;
