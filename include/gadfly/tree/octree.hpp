@@ -107,7 +107,8 @@ class Octree {
     /// query tests all of them in one vectorised loop.
     std::array<std::vector<double>, Dim> box_c, box_h;
     std::vector<double> box_hmax;
-    std::vector<std::uint8_t> in_reach;  ///< scratch: whether the current query reaches leaf k
+    std::vector<std::uint32_t>
+        out_of_reach;  ///< scratch: whether leaf k is out of the query's reach
   };
   /// Fill g with the leaves within reach of any of n queries at centres x[0..n) with radii
   /// H[0..n): within max(H) of the queries' bounding box, or (symmetric) within max(max(H), hmax
@@ -188,15 +189,25 @@ class Octree {
   /// One query over the leaves of a group (walk() restricted to them).
   template <bool kPeriodic, bool kSymmetric, class F>
   void walk_leaves(Group& g, const Vec3& x, double H, F& f) const;
+  /// Axis a's part of the squared distance from coordinate x to the nearest image of a box of
+  /// centre c and half-width h on that axis (0 inside it).
+  template <bool kPeriodic>
+  double gap2(double x, double c, double h, int a) const {
+    const double g = std::fabs(wrap<kPeriodic>(x - c, a)) - h;
+    return g > 0.0 ? g * g : 0.0;
+  }
+  /// walk()'s pruning rule: a node at squared box distance d2 is out of reach of a query with
+  /// radius^2 H2 (symmetric: and of the node's particles, up to its hmax).
+  template <bool kSymmetric>
+  static bool beyond(double d2, double H2, double hmax) {
+    return kSymmetric ? (d2 >= H2) & (d2 >= hmax * hmax) : d2 >= H2;
+  }
   /// Whether node nd is out of reach of a query at x with radius H (walk()'s pruning test).
   template <bool kPeriodic, bool kSymmetric>
   bool out_of_reach(const SearchNode& nd, const Vec3& x, double H2) const {
     double d2 = 0.0;
-    for (int a = 0; a < Dim; ++a) {
-      const double g = std::fabs(wrap<kPeriodic>(x[a] - nd.c[a], a)) - nd.h[a];
-      d2 += g > 0.0 ? g * g : 0.0;
-    }
-    return kSymmetric ? d2 >= H2 && d2 >= nd.hmax * nd.hmax : d2 >= H2;
+    for (int a = 0; a < Dim; ++a) d2 += gap2<kPeriodic>(x[a], nd.c[a], nd.h[a], a);
+    return beyond<kSymmetric>(d2, H2, nd.hmax);
   }
   /// The callbacks for the particles of leaf nd inside the query's reach, in tree order.
   template <bool kPeriodic, bool kSymmetric, class F>
@@ -343,19 +354,25 @@ template <bool kPeriodic, bool kSymmetric, class F>
 void Octree<Dim>::walk_leaves(Group& g, const Vec3& x, double H, F& f) const {
   const double H2 = H * H;
   const std::size_t n = g.leaves.size();
-  g.in_reach.resize(n);
-  std::uint8_t* in = g.in_reach.data();
+  g.out_of_reach.resize(n);
+  // Local copies, so that the flags' stores cannot alias what the loop reads (it vectorises).
+  std::uint32_t* out = g.out_of_reach.data();
+  const double* c[Dim];
+  const double* h[Dim];
+  double xq[Dim];
+  for (int a = 0; a < Dim; ++a) {
+    c[a] = g.box_c[a].data();
+    h[a] = g.box_h[a].data();
+    xq[a] = x[a];
+  }
+  const double* hmax = g.box_hmax.data();
   for (std::size_t k = 0; k < n; ++k) {
     double d2 = 0.0;
-    for (int a = 0; a < Dim; ++a) {
-      const double gap = std::fabs(wrap<kPeriodic>(x[a] - g.box_c[a][k], a)) - g.box_h[a][k];
-      d2 += gap > 0.0 ? gap * gap : 0.0;
-    }
-    const double hm = g.box_hmax[k];
-    in[k] = kSymmetric ? (d2 < H2) | (d2 < hm * hm) : d2 < H2;
+    for (int a = 0; a < Dim; ++a) d2 += gap2<kPeriodic>(xq[a], c[a][k], h[a][k], a);
+    out[k] = beyond<kSymmetric>(d2, H2, hmax[k]);
   }
   for (std::size_t k = 0; k < n; ++k)
-    if (in[k]) scan_leaf<kPeriodic, kSymmetric>(snodes_[g.leaves[k]], x, H2, f);
+    if (!out[k]) scan_leaf<kPeriodic, kSymmetric>(snodes_[g.leaves[k]], x, H2, f);
 }
 
 extern template class Octree<1>;

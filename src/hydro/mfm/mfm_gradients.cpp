@@ -92,8 +92,6 @@ GradientSums batch_gradient_sums(const NeighbourBatch<D>& b, const particles::Pa
   const double norm = Kernel::kNorm / std::pow(H, D);
   double phi_q[kFields];
   for (int f = 0; f < kFields; ++f) phi_q[f] = field(q, f);
-  const double* rho = p.rho.data();
-  const double* P = p.pressure.data();
   const double* c = p.sound_speed.data();
   const Vec3* vel = p.vel_pred.data();
   alignas(64) double E[6][L] = {}, S[D][L] = {}, g[kFields][D][L] = {};
@@ -107,13 +105,9 @@ GradientSums batch_gradient_sums(const NeighbourBatch<D>& b, const particles::Pa
       const double r = std::sqrt(b.r2(v));
       double x[D];  // x_j - x_i
       for (int a = 0; a < D; ++a) x[a] = -b.dx(a, v);
-      double phi_j[kFields];
-      phi_j[0] = rho[j];
-      phi_j[1] = P[j];
-      for (int a = 0; a < D; ++a) phi_j[2 + a] = vel[j][a];
       double dphi[kFields];
       for (int f = 0; f < kFields; ++f) {
-        dphi[f] = m * (phi_j[f] - phi_q[f]);
+        dphi[f] = m * (field(p, j, f) - phi_q[f]);
         dmax[f][l] = std::max(dmax[f][l], dphi[f]);
         dmin[f][l] = std::min(dmin[f][l], dphi[f]);
       }
@@ -125,6 +119,7 @@ GradientSums batch_gradient_sums(const NeighbourBatch<D>& b, const particles::Pa
       double w, dw;
       Kernel::eval(r * inv_H, w, dw);  // 0 for r >= H: those pairs add to the extrema only
       const double W = m * norm * w;
+      // add_outer()'s layout of E: xx, yy, zz, xy, xz, yz
       E[0][l] += W * x[0] * x[0];
       if constexpr (D >= 2) {
         E[1][l] += W * x[1] * x[1];
